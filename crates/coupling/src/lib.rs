@@ -17,5 +17,5 @@ pub use leakage::{Leakage, material_volume_inside};
 pub use locate::{CellLocation, interpolate_cell_field};
 pub use penalty::{
     CouplingEnergies, CouplingError, CouplingSettings, CouplingStep, EulerSide, LagrangeSide,
-    PenaltyCoupling,
+    PenaltyCoupling, PointView,
 };

@@ -164,6 +164,25 @@ struct PointOutput {
     normal: f64,
     /// Point position (m).
     position: [f64; 3],
+    /// Surface area the point stands for (m²); zero when not in contact.
+    area: f64,
+}
+
+/// One coupling point as a thermal solver sees it ([`PenaltyCoupling::points`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointView {
+    /// Index of its facet in the coupled surface.
+    pub facet: usize,
+    /// Bilinear weights of the facet's four nodes at the point (sum to one).
+    pub weights: [f64; 4],
+    /// Position (m) at the last step.
+    pub position: [f64; 3],
+    /// Surface area it stands for (m²); zero when not in contact.
+    pub area: f64,
+    /// Whether it was in contact at the last step.
+    pub active: bool,
+    /// Friction heat it generated in the last step (J).
+    pub friction_heat: f64,
 }
 
 /// What one coupling step did.
@@ -319,6 +338,24 @@ impl PenaltyCoupling {
             .iter()
             .filter(|o| o.friction > 0.0)
             .map(|o| (o.position, o.friction))
+    }
+
+    /// Every coupling point after the last [`PenaltyCoupling::compute`]: where it sits on
+    /// its facet, whether it is in contact and its friction heat, for a thermal solver
+    /// that exchanges heat across the contact.
+    pub fn points(&self) -> impl Iterator<Item = PointView> + '_ {
+        self.output
+            .iter()
+            .zip(&self.point_facet)
+            .zip(&self.point_param)
+            .map(|((o, &f), &[s, t])| PointView {
+                facet: f,
+                weights: [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t],
+                position: o.position,
+                area: if o.active { o.area } else { 0.0 },
+                active: o.active,
+                friction_heat: o.friction,
+            })
     }
 
     /// Penetration of every point (m); zero where not in contact.
@@ -523,6 +560,7 @@ fn point_step(
     }
     let normal = [nrm[0] / jac, nrm[1] / jac, nrm[2] / jac];
     let area = jac / (n * n);
+    out.area = area;
     // Mass-weighted trilinear weights: the material point's velocity is the momentum
     // average of the cell's nodes, and its force goes to them in the same proportion, so
     // nodes with little or no mass (beside void) never receive a force they cannot carry.

@@ -501,6 +501,35 @@ impl HexConduction {
         check_finite("node", out)
     }
 
+    /// Adds nodal heat `heat[a]` (J: a conduction increment, gap or friction heat) to the
+    /// elements around each node in proportion to their share of its lumped mass,
+    /// `Q_e = Σ_{a ∈ e} (m_e / 8) / M_a · Q_a`, through each element's enthalpy. The element
+    /// temperatures stay the primary field (element-wise plastic heating keeps its
+    /// resolution) and `Σ_e Q_e = Σ_a Q_a`; a node without heat changes nothing.
+    pub fn add_nodal_heat_to_elements(&self, element: &mut [f64], heat: &[f64]) -> Result<()> {
+        check_len("element temperature", self.element_count(), element.len())?;
+        check_len("heat", self.node_count(), heat.len())?;
+        let c = &self.material.specific_heat;
+        let nm = &self.node_mass;
+        element
+            .par_iter_mut()
+            .zip(self.elements.par_iter())
+            .zip(self.element_mass.par_iter())
+            .for_each(|((t, el), &m)| {
+                let q: f64 = el
+                    .iter()
+                    .filter(|&&a| heat[a] != 0.0 && nm[a] > 0.0)
+                    .map(|&a| heat[a] / nm[a])
+                    .sum::<f64>()
+                    / 8.0;
+                if q != 0.0 && m > 0.0 {
+                    // q is per unit mass already: (m_e/8)/M_a · Q_a / m_e = Q_a / (8 M_a).
+                    *t = c.heat(*t, q);
+                }
+            });
+        check_finite("element", element)
+    }
+
     /// Nodal heat capacity `M_a c_p(T_a)` (J/K) into `out` (for the gap exchange).
     pub fn heat_capacity_into(&self, temperature: &[f64], out: &mut [f64]) -> Result<()> {
         check_len("temperature", self.node_count(), temperature.len())?;
@@ -741,6 +770,50 @@ mod tests {
         let added = body.total_enthalpy(&t2).unwrap() - hn;
         let total: f64 = q.iter().sum();
         assert!((added - total).abs() < 1e-9 * total, "{added} vs {total}");
+    }
+
+    #[test]
+    fn nodal_heat_reaches_the_elements_in_full_and_in_place() {
+        let mut rng = Rng(11);
+        let mesh = distorted_block(&mut rng, [3, 3, 3]);
+        let body = HexConduction::new(&mesh, peek()).unwrap();
+        let c = &body.material().specific_heat;
+        let te: Vec<f64> = (0..mesh.elements.len())
+            .map(|_| 300.0 + 200.0 * rng.uniform())
+            .collect();
+        let enthalpy = |t: &[f64]| -> f64 {
+            body.element_masses()
+                .iter()
+                .zip(t)
+                .map(|(m, &t)| m * c.enthalpy(t))
+                .sum()
+        };
+        // Heat on one node only: the elements around it warm, all others keep their bits.
+        let mut q = vec![0.0; mesh.nodes.len()];
+        q[13] = 2e-9;
+        let mut t = te.clone();
+        body.add_nodal_heat_to_elements(&mut t, &q).unwrap();
+        let added = enthalpy(&t) - enthalpy(&te);
+        assert!((added - 2e-9).abs() < 1e-9 * 2e-9, "{added}");
+        for (e, el) in mesh.elements.iter().enumerate() {
+            if el.contains(&13) {
+                assert!(t[e] > te[e]);
+            } else {
+                assert_eq!(t[e].to_bits(), te[e].to_bits());
+            }
+        }
+        // Random heat everywhere (either sign): the total is kept.
+        let q: Vec<f64> = (0..mesh.nodes.len())
+            .map(|_| 1e-9 * (rng.uniform() - 0.3))
+            .collect();
+        let mut t = te.clone();
+        body.add_nodal_heat_to_elements(&mut t, &q).unwrap();
+        let total: f64 = q.iter().sum();
+        let added = enthalpy(&t) - enthalpy(&te);
+        assert!(
+            (added - total).abs() < 1e-9 * total.abs(),
+            "{added} vs {total}"
+        );
     }
 
     #[test]
