@@ -208,17 +208,50 @@ impl Contact {
 #[serde(rename_all = "snake_case")]
 pub enum ThermalMode {
     /// Adiabatic heating (the paper's AH): plastic work × inelastic heat fraction heats
-    /// each element and cell where it is done; no conduction.
+    /// each element and cell where it is done; friction heat is counted as dissipated
+    /// energy only, so the Johnson–Cook law caps every temperature at the melting point, as
+    /// the paper observes for its AH runs. Any substrate boundary is allowed.
     #[default]
     Adiabatic,
+    /// Coupled temperature–displacement (the paper's CTD): adiabatic heating plus friction
+    /// heat at the contact, heat conduction in the particle and the substrate, and heat
+    /// across the contact through the gap conductance. The substrate's bottom and outer sides are fixed, mechanically and at
+    /// the substrate's initial temperature, as in the paper (no non-reflecting boundary).
+    Coupled,
 }
 
 /// Thermal treatment.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Thermal {
     /// Thermal mode. Default `adiabatic`.
     pub mode: ThermalMode,
+    /// In coupled mode, whether heat is conducted and friction heats the contact (–).
+    /// Default true; `false` leaves the coupled model with the adiabatic mode's physics (a
+    /// check: it then equals an adiabatic run with fixed outer faces).
+    pub conduction: bool,
+    /// Gap conductance across the particle–substrate contact (W/(m²·K)). Default 1e7.
+    pub gap_conductance_w_m2k: f64,
+    /// Share of friction heat entering the particle (–, in [0, 1]). Default 0.5: equal
+    /// halves, the default of the commercial code the paper used (`*GAP HEAT GENERATION`);
+    /// none: the ratio of the two materials' thermal effusivities `√(kρc_p)` (Blok's
+    /// partition for sliding bodies, which sends 98 % of it into copper against PEEK).
+    pub friction_heat_to_particle: Option<f64>,
+    /// Cooling after the impact: heat conduction alone on the final geometry for this long
+    /// (µs; implicit). Default 0 (none).
+    pub cooling_time_us: f64,
+}
+
+impl Default for Thermal {
+    fn default() -> Self {
+        Thermal {
+            mode: ThermalMode::Adiabatic,
+            conduction: true,
+            gap_conductance_w_m2k: coldspray_thermal::GapConductance::default().conductance,
+            friction_heat_to_particle: Some(0.5),
+            cooling_time_us: 0.0,
+        }
+    }
 }
 
 /// Mesh resolution and symmetry.
@@ -479,6 +512,15 @@ impl Case {
             )?,
             Target::Substrate => self.validate_substrate()?,
         }
+        if self.thermal.mode == ThermalMode::Coupled && self.target != Target::Substrate {
+            return Err(CaseError::OutOfRange {
+                field: "thermal.mode".into(),
+                value: "coupled".into(),
+                allowed: "adiabatic when the target is a rigid wall (coupled mode needs \
+                          target Substrate)"
+                    .into(),
+            });
+        }
         if p.formulation == Formulation::Eulerian
             && (self.target == Target::Substrate || p.shape != Shape::Cylinder)
         {
@@ -616,6 +658,27 @@ impl Case {
             c.activation_fraction,
             c.activation_fraction > 0.0 && c.activation_fraction < 1.0,
             "(0, 1)",
+        )?;
+        let t = &self.thermal;
+        range(
+            "thermal.gap_conductance_w_m2k",
+            t.gap_conductance_w_m2k,
+            (0.0..=1e12).contains(&t.gap_conductance_w_m2k),
+            "[0, 1e12] W/(m² K)",
+        )?;
+        if let Some(f) = t.friction_heat_to_particle {
+            range(
+                "thermal.friction_heat_to_particle",
+                f,
+                (0.0..=1.0).contains(&f),
+                "[0, 1], or none for the effusivity ratio",
+            )?;
+        }
+        range(
+            "thermal.cooling_time_us",
+            t.cooling_time_us,
+            (0.0..=1e6).contains(&t.cooling_time_us),
+            "[0, 1e6] µs",
         )
     }
 

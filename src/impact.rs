@@ -21,6 +21,9 @@ use coldspray_euler::{Boundaries, Boundary, EulerError, EulerSettings, EulerSolv
 use coldspray_lagrange::{Axis, LagrangeError, Solid, SolverSettings};
 use coldspray_material::Material;
 use coldspray_mesh::{HexMesh, RectilinearGrid, Symmetry};
+use coldspray_thermal::ThermalError;
+
+use crate::heat::{CoolingPlan, CoolingReport, HeatSettings, ImpactHeat};
 
 /// Everything the coupled model is built from (SI units).
 #[derive(Clone, Debug)]
@@ -56,6 +59,8 @@ pub struct ImpactSetup {
     pub boundaries: Boundaries,
     /// Coupling settings.
     pub coupling: CouplingSettings,
+    /// Heat paths (friction heat, conduction, gap conductance).
+    pub heat: HeatSettings,
 }
 
 /// A failure of the coupled model, naming the part that failed.
@@ -70,6 +75,9 @@ pub enum ImpactError {
     /// The coupling failed.
     #[error("coupling: {0}")]
     Coupling(#[from] CouplingError),
+    /// The heat model failed.
+    #[error("heat: {0}")]
+    Thermal(#[from] ThermalError),
     /// The particle mesh has no outer surface to couple.
     #[error("the particle mesh has no outer surface to couple")]
     NoSurface,
@@ -82,6 +90,9 @@ pub enum ImpactError {
         cycle: u64,
     },
 }
+
+/// Fraction of the explicit conduction's stable step the coupled step may take (–).
+pub const THERMAL_SAFETY: f64 = 0.9;
 
 /// Energies of the whole model (J) and their balance.
 ///
@@ -141,6 +152,8 @@ pub struct ImpactModel {
     /// The substrate.
     pub substrate: EulerSolver,
     coupling: PenaltyCoupling,
+    /// Friction heat, conduction and the melt bookkeeping.
+    pub heat: ImpactHeat,
     facets: Vec<[usize; 4]>,
     lagrange_forces: Vec<[f64; 3]>,
     /// Per grid node, how many copies of it the symmetry planes through it stand for
@@ -198,6 +211,7 @@ impl ImpactModel {
             },
         )?;
         let coupling = PenaltyCoupling::new(&facets, solid.node_count(), setup.coupling)?;
+        let heat = ImpactHeat::new(setup.heat, &mesh, &solid, &substrate, &coupling, &facets)?;
         let grid = substrate.grid();
         let [nx, ny, nz] = grid.nodes();
         let on_x0 = setup.symmetry.has_x0() && setup.boundaries.face(0, 0) == Boundary::Symmetry;
@@ -228,6 +242,7 @@ impl ImpactModel {
             solid,
             substrate,
             coupling,
+            heat,
             facets,
             cfl: setup.cfl,
             substrate_dt,
@@ -281,7 +296,9 @@ impl ImpactModel {
                 fe[d] += fc[d];
             }
         }
-        let dt = (self.cfl * estimate.dt).min(self.substrate_dt);
+        let dt = (self.cfl * estimate.dt)
+            .min(self.substrate_dt)
+            .min(THERMAL_SAFETY * self.heat.stable_time_step());
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(ImpactError::TimeStep {
                 dt,
@@ -290,6 +307,13 @@ impl ImpactModel {
         }
         self.solid.advance(dt)?;
         self.substrate_dt = self.substrate.step(dt)?.dt;
+        self.heat.step(
+            &mut self.solid,
+            &mut self.substrate,
+            &self.coupling,
+            &self.facets,
+            dt,
+        )?;
         self.time += dt;
         self.cycle += 1;
         self.last = coupling;
@@ -335,6 +359,18 @@ impl ImpactModel {
             0.0
         };
         e
+    }
+
+    /// Cooling after the impact ([`ImpactHeat::cool`]): conduction alone with the implicit
+    /// steps of `plan`; the mechanics stay frozen.
+    pub fn cool(&mut self, plan: CoolingPlan) -> Result<CoolingReport, ImpactError> {
+        Ok(self.heat.cool(
+            &mut self.solid,
+            &mut self.substrate,
+            &self.coupling,
+            &self.facets,
+            plan,
+        )?)
     }
 
     /// Simulated time (s).

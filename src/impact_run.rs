@@ -8,10 +8,12 @@ use coldspray_euler::{Boundaries, Boundary, EulerSettings};
 use coldspray_material::{Material, ZERO_CELSIUS_K};
 use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd, write_vtr, write_vtu};
 use coldspray_mesh::{GridSpec, sphere};
+use coldspray_thermal::GapConductance;
 use serde::Serialize;
 
-use crate::case::{Case, SubstrateBoundary, Target};
+use crate::case::{Case, SubstrateBoundary, Target, ThermalMode};
 use crate::error::DriverError;
+use crate::heat::{CoolingPlan, CoolingReport, HeatAccount, HeatSettings};
 use crate::impact::{ImpactModel, ImpactSetup, ModelEnergies};
 use crate::output::write_atomic;
 use crate::run::{Progress, ProgressInfo, load_material};
@@ -77,9 +79,29 @@ pub struct ImpactSummary {
     pub embedded_fraction: f64,
     /// Coupling points in contact at the end (–).
     pub contact_points_at_end: usize,
-    /// Highest substrate temperature during the run (°C), mass-averaged per cell over cells
-    /// at least half full of material.
+    /// Thermal mode of the run (`adiabatic` or `coupled`).
+    pub thermal_mode: ThermalMode,
+    /// Melting temperature of the substrate (°C).
+    pub substrate_melting_temperature_c: f64,
+    /// Highest substrate temperature during the run (°C, every step), mass-averaged per
+    /// cell over cells at least half full of material.
     pub max_substrate_temperature_c: f64,
+    /// Largest volume of substrate at or above its melting temperature at one time during
+    /// the impact (µm³, of the whole particle's impact: a quarter model's volume × 4).
+    pub melted_volume_um3: f64,
+    /// Largest thickness of melted substrate along the impact direction in any column of
+    /// cells at an output time (µm).
+    pub melt_depth_um: f64,
+    /// Longest time one substrate cell spent at or above the melting temperature, impact
+    /// and cooling (ns).
+    pub time_above_tm_ns: f64,
+    /// Longest time one substrate cell spent at or above the glass transition, impact and
+    /// cooling (ns); none when the material has no glass transition.
+    pub time_above_tg_ns: Option<f64>,
+    /// Heat exchanged at the contact and through the boundaries (J, modelled part).
+    pub heat: HeatAccount,
+    /// The cooling phase, when `thermal.cooling_time_us > 0`.
+    pub cooling: Option<CoolingReport>,
     /// Highest particle element temperature during the run (°C).
     pub max_particle_temperature_c: f64,
     /// Largest volume-averaged equivalent plastic strain of the substrate at the end (–).
@@ -134,6 +156,8 @@ pub struct ImpactRow {
     pub normal_force_n: f64,
     /// Highest substrate cell temperature (°C).
     pub max_substrate_temperature_c: f64,
+    /// Substrate volume at or above its melting temperature (µm³, whole impact).
+    pub melted_volume_um3: f64,
     /// Particle kinetic energy (J).
     pub particle_kinetic_j: f64,
     /// Particle internal energy (J).
@@ -260,9 +284,12 @@ impl ImpactRun {
             symmetry,
         }
         .build()?;
-        let outer = match s.boundary {
-            SubstrateBoundary::NonReflecting => Boundary::NonReflecting,
-            SubstrateBoundary::Fixed => Boundary::Fixed,
+        let coupled = case.thermal.mode == ThermalMode::Coupled;
+        // Coupled mode fixes the outer faces, as the paper (non-reflecting faces would let
+        // heat and material leave unaccounted).
+        let outer = match (coupled, s.boundary) {
+            (true, _) | (false, SubstrateBoundary::Fixed) => Boundary::Fixed,
+            (false, SubstrateBoundary::NonReflecting) => Boundary::NonReflecting,
         };
         // Bottom and sides as asked, the top lets material and void out, symmetry planes
         // at x = 0 and y = 0 where the model is cut.
@@ -293,6 +320,18 @@ impl ImpactRun {
             euler,
             boundaries,
             coupling: case.contact.settings(),
+            heat: HeatSettings {
+                conduction: coupled && case.thermal.conduction,
+                friction_heating: coupled && case.thermal.conduction,
+                gap: GapConductance {
+                    conductance: case.thermal.gap_conductance_w_m2k,
+                    ..GapConductance::default()
+                },
+                friction_to_particle: case.thermal.friction_heat_to_particle,
+                outer_temperature: s.temperature_c + ZERO_CELSIUS_K,
+                symmetry_x0: symmetry.has_x0(),
+                symmetry_y0: symmetry.has_y0(),
+            },
         };
         let model = ImpactModel::new(setup).map_err(DriverError::ImpactSetup)?;
         Ok(ImpactRun {
@@ -362,6 +401,7 @@ impl ImpactRun {
             contact_points: c.active_points,
             normal_force_n: c.normal_force,
             max_substrate_temperature_c: tmax_sub - ZERO_CELSIUS_K,
+            melted_volume_um3: m.heat.melted_volume_now(&m.substrate) * self.volume_scale(),
             particle_kinetic_j: energies.particle_kinetic_j,
             particle_internal_j: energies.particle_internal_j,
             substrate_kinetic_j: energies.substrate_kinetic_j,
@@ -370,6 +410,11 @@ impl ImpactRun {
             boundary_work_j: energies.boundary_work_j,
             energy_error: energies.error,
         }
+    }
+
+    /// Factor from the modelled part's volumes to the whole impact's, in µm³.
+    fn volume_scale(&self) -> f64 {
+        1e18 / self.case.mesh.symmetry.fraction()
     }
 
     /// The section at the present time.
@@ -459,12 +504,12 @@ impl ImpactRun {
         &self,
         dir: &Path,
         index: usize,
+        time: f64,
         pvd_particle: &mut Vec<PvdEntry>,
         pvd_substrate: &mut Vec<PvdEntry>,
     ) -> Result<(), DriverError> {
         let s = &self.model.solid;
         let sub = &self.model.substrate;
-        let time = self.model.time();
         let file = format!("particle_{index:05}.vtu");
         let temperature_c: Vec<f64> = s
             .element_temperatures()
@@ -547,8 +592,10 @@ pub struct ImpactResult {
     pub summary: ImpactSummary,
     /// `history.csv`, one row per output interval.
     pub history: Vec<ImpactRow>,
-    /// Mid-plane section at the end.
+    /// Mid-plane section at the end of the impact.
     pub section: SectionData,
+    /// Mid-plane section after the cooling phase, when there was one.
+    pub cooled_section: Option<SectionData>,
 }
 
 fn csv_text(rows: &[ImpactRow]) -> Result<String, DriverError> {
@@ -612,11 +659,20 @@ pub fn run_impact(
             let e = run.model.energies();
             max_error = max_error.max(e.error);
             max_leak = max_leak.max(run.model.leakage_fraction());
+            let m = &mut run.model;
+            m.heat
+                .melt_depth_now(&m.substrate)
+                .map_err(|e| DriverError::ImpactStep {
+                    cycle: m.cycle(),
+                    time_ns: m.time() * 1e9,
+                    source: e.into(),
+                })?;
             let row = run.row(&e, dt, tmax_sub);
             history.push(row);
             if let Some(dir) = out {
                 if paraview {
-                    run.write_frame(dir, pvd_p.len(), &mut pvd_p, &mut pvd_s)?;
+                    let t = run.model.time();
+                    run.write_frame(dir, pvd_p.len(), t, &mut pvd_p, &mut pvd_s)?;
                 }
                 write_atomic(&dir.join("history.csv"), csv_text(&history)?.as_bytes())?;
             }
@@ -647,6 +703,29 @@ pub fn run_impact(
     }
     let wall_s = started.elapsed().as_secs_f64();
     let energies = run.model.energies();
+    let section = run.section()?;
+    let cooling_time = run.case.thermal.cooling_time_us * 1e-6;
+    let (cooling, cooled_section) = if cooling_time > 0.0 {
+        let m = &mut run.model;
+        let report =
+            m.cool(CoolingPlan::new(cooling_time))
+                .map_err(|source| DriverError::ImpactStep {
+                    cycle: m.cycle(),
+                    time_ns: m.time() * 1e9,
+                    source,
+                })?;
+        if let Some(dir) = out
+            && paraview
+        {
+            let t = run.model.time() + report.duration_s;
+            run.write_frame(dir, pvd_p.len(), t, &mut pvd_p, &mut pvd_s)?;
+        }
+        let mut cooled = run.section()?;
+        cooled.time_ns += report.duration_s * 1e9;
+        (Some(report), Some(cooled))
+    } else {
+        (None, None)
+    };
     let m = &run.model;
     let v = m.particle_velocity();
     let contact = m.last_coupling().active_points;
@@ -661,7 +740,6 @@ pub fn run_impact(
             0.0
         }
     };
-    let section = run.section()?;
     let max_sub_eqps = {
         let mut e = vec![0.0; cells];
         m.substrate.plastic_strain_into(&mut e)?;
@@ -684,7 +762,16 @@ pub fn run_impact(
         outcome,
         embedded_fraction: m.embedded_fraction(),
         contact_points_at_end: contact,
-        max_substrate_temperature_c: tmax_sub - ZERO_CELSIUS_K,
+        thermal_mode: run.case.thermal.mode,
+        substrate_melting_temperature_c: run.substrate_material.melting_temperature()
+            - ZERO_CELSIUS_K,
+        max_substrate_temperature_c: tmax_sub.max(m.heat.melt().max_temperature) - ZERO_CELSIUS_K,
+        melted_volume_um3: m.heat.melt().max_melted_volume * run.volume_scale(),
+        melt_depth_um: m.heat.melt().max_melt_depth * 1e6,
+        time_above_tm_ns: m.heat.melt().time_above_tm() * 1e9,
+        time_above_tg_ns: m.heat.melt().time_above_tg().map(|t| t * 1e9),
+        heat: m.heat.account(),
+        cooling,
         max_particle_temperature_c: tmax_particle - ZERO_CELSIUS_K,
         max_substrate_plastic_strain: max_sub_eqps,
         max_particle_plastic_strain: m.solid.element_eqps().iter().fold(0.0, |a, &b| a.max(b)),
@@ -710,6 +797,7 @@ pub fn run_impact(
             summary,
             history,
             section,
+            cooled_section,
         },
         run,
     ))

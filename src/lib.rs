@@ -14,6 +14,7 @@ pub use coldspray_thermal as thermal;
 pub mod case;
 pub mod error;
 pub mod euler_rod;
+pub mod heat;
 pub mod impact;
 pub mod impact_run;
 pub mod output;

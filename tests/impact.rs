@@ -8,6 +8,7 @@
 
 use coldspray::coupling::CouplingSettings;
 use coldspray::euler::{Boundaries, Boundary, EulerSettings};
+use coldspray::heat::HeatSettings;
 use coldspray::impact::{ImpactModel, ImpactSetup};
 use coldspray::lagrange::SolverSettings;
 use coldspray::material::{ZERO_CELSIUS_K, library};
@@ -135,6 +136,7 @@ fn coupled_impact_on_a_free_block_conserves_momentum() {
         euler: EulerSettings::default(),
         boundaries: Boundaries::all(Boundary::Outflow),
         coupling: CouplingSettings::default(),
+        heat: HeatSettings::adiabatic(),
     };
     let mut m = ImpactModel::new(setup).unwrap();
     let momentum = |m: &mut ImpactModel| {

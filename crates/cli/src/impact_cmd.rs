@@ -47,6 +47,25 @@ pub fn run(case: &Case, out: &Path) -> Result<()> {
         s.max_substrate_temperature_c,
         s.energy_error
     );
+    println!(
+        "heat ({:?}): melted volume {:.3} µm³, melt depth {:.2} µm, longest above Tm {:.1} ns, \
+         above Tg {}",
+        s.thermal_mode,
+        s.melted_volume_um3,
+        s.melt_depth_um,
+        s.time_above_tm_ns,
+        s.time_above_tg_ns
+            .map_or("(no Tg)".to_string(), |t| format!("{t:.1} ns"))
+    );
+    if let Some(c) = &s.cooling {
+        println!(
+            "cooling: {:.2} µs in {} implicit steps, {:.1} s; max substrate temperature at the end {:.1} °C",
+            c.duration_s * 1e6,
+            c.steps,
+            c.wall_s,
+            c.final_max_temperature_k - coldspray::material::ZERO_CELSIUS_K
+        );
+    }
     println!("results in {}", out.display());
     Ok(())
 }
@@ -84,37 +103,54 @@ pub fn draw(result: &ImpactResult, out: &Path) -> Result<()> {
         ],
         plots::DEFAULT_SIZE,
     )?;
-    section_plots(&result.section, out, result.summary.velocity_m_s)
+    let s = &result.summary;
+    let tm = Some(s.substrate_melting_temperature_c);
+    section_plots(&result.section, out, s.velocity_m_s, tm, "")?;
+    if let Some(cooled) = &result.cooled_section {
+        section_plots(cooled, out, s.velocity_m_s, tm, "_cooled")?;
+    }
+    Ok(())
 }
 
-fn section_plots(section: &SectionData, out: &Path, velocity: f64) -> Result<()> {
+/// The three mid-plane pictures of one section, `section_<field><suffix>.png`; the
+/// temperature picture greys what lies above `tm_c` (melted, as the paper's Figs 4 and 8).
+fn section_plots(
+    section: &SectionData,
+    out: &Path,
+    velocity: f64,
+    tm_c: Option<f64>,
+    suffix: &str,
+) -> Result<()> {
     let time = format!("t = {:.0} ns, Vp = {velocity:.0} m/s", section.time_ns);
     let outlines = [section.outline.clone()];
-    for (file, title, values, unit, range) in [
+    for (file, title, values, unit, range, grey) in [
         (
-            "section_volume_fraction.png",
+            "section_volume_fraction",
             "Substrate volume fraction, mid-plane",
             &section.volume_fraction,
             "volume fraction (–)",
             Some((0.0, 1.0)),
+            None,
         ),
         (
-            "section_plastic_strain.png",
+            "section_plastic_strain",
             "Volume-averaged equivalent plastic strain, mid-plane",
             &section.plastic_strain,
             "PEEQVAVG (–)",
             None,
+            None,
         ),
         (
-            "section_temperature.png",
-            "Mass-averaged temperature, mid-plane",
+            "section_temperature",
+            "Mass-averaged temperature, mid-plane (grey: melted)",
             &section.temperature_c,
             "temperature (°C)",
             None,
+            tm_c,
         ),
     ] {
         plots::section_plot(
-            &out.join(file),
+            &out.join(format!("{file}{suffix}.png")),
             &Section {
                 x_nodes: &section.x_um,
                 z_nodes: &section.z_um,
@@ -125,7 +161,7 @@ fn section_plots(section: &SectionData, out: &Path, velocity: f64) -> Result<()>
                 time_label: &time,
                 outlines: &outlines,
                 mirror: true,
-                overflow_grey_above: None,
+                overflow_grey_above: grey,
             },
             plots::DEFAULT_SIZE,
         )?;

@@ -1,0 +1,159 @@
+//! Heat in the paper's impact: adiabatic heating (AH) against coupled temperature–
+//! displacement (CTD), melting, and the cooling after the impact, on coarse meshes. The
+//! kernels' analytic checks (erfc, gap relaxation, enthalpy conservation, implicit against
+//! explicit) are unit tests of `crates/thermal`.
+
+use coldspray::case::ThermalMode;
+use coldspray::{Case, ImpactRun, ImpactSummary, Silent, run_impact};
+
+/// The baseline case with overrides.
+fn case(overrides: &[&str]) -> Case {
+    let mut c = Case::default();
+    c.set("output.interval_ns=10").unwrap();
+    c.set("output.paraview=false").unwrap();
+    for kv in overrides {
+        c.set(kv).unwrap();
+    }
+    c
+}
+
+fn solve(c: &Case) -> ImpactSummary {
+    let run = ImpactRun::build(c).unwrap();
+    run_impact(run, None, &mut Silent).unwrap().0.summary
+}
+
+/// A substrate preheated to 11 K below PEEK's melting point (341 °C) is heated towards it by
+/// the plastic work of the impact. Adiabatic: the Johnson–Cook law takes the flow stress
+/// to zero at `Tm`, so no temperature goes beyond it (the paper: "in the AH analysis, the
+/// maximum temperature induced in the substrate is limited to the melting point"). Coupled:
+/// friction heat at the interface takes the contact above it, as in the paper's CTD runs.
+#[test]
+fn adiabatic_heating_stops_at_the_melting_point_and_friction_heat_passes_it() {
+    let base = [
+        "mesh.cells_per_diameter=6",
+        "substrate.temperature_c=330",
+        "end_time_ns=100",
+    ];
+    let ah = solve(&case(&base));
+    println!("AH: {ah:#?}");
+    let tm = ah.substrate_melting_temperature_c;
+    assert_eq!(ah.thermal_mode, ThermalMode::Adiabatic);
+    assert!(
+        ah.max_substrate_temperature_c > 330.0 + 3.0,
+        "the impact heats the substrate towards Tm: {}",
+        ah.max_substrate_temperature_c
+    );
+    assert!(
+        ah.max_substrate_temperature_c <= tm,
+        "{} > Tm = {tm}",
+        ah.max_substrate_temperature_c
+    );
+    assert_eq!(ah.melted_volume_um3, 0.0);
+    assert_eq!(ah.time_above_tm_ns, 0.0);
+    assert!(ah.max_particle_temperature_c < 1083.0);
+    assert_eq!(ah.heat.friction_to_substrate_j, 0.0);
+
+    let mut coupled: Vec<&str> = base.to_vec();
+    coupled.push("thermal.mode=coupled");
+    let ctd = solve(&case(&coupled));
+    println!("CTD: {ctd:#?}");
+    assert!(ctd.heat.friction_to_substrate_j > 0.0);
+    assert!(
+        ctd.max_substrate_temperature_c > tm,
+        "{} <= Tm",
+        ctd.max_substrate_temperature_c
+    );
+    assert!(ctd.melted_volume_um3 > 0.0 && ctd.time_above_tm_ns > 0.0);
+}
+
+/// With conduction (and so friction heating) off, the coupled model is the adiabatic model
+/// with fixed outer faces, to the bit; with it on, the temperatures differ.
+#[test]
+fn coupled_mode_without_conduction_is_the_adiabatic_model() {
+    let base = [
+        "mesh.cells_per_diameter=4",
+        "end_time_ns=60",
+        "substrate.boundary=fixed",
+    ];
+    let ah = solve(&case(&base));
+    let mut off: Vec<&str> = base.to_vec();
+    off.extend(["thermal.mode=coupled", "thermal.conduction=false"]);
+    let ctd_off = solve(&case(&off));
+    for (name, a, b) in [
+        ("crater", ah.crater_depth_um, ctd_off.crater_depth_um),
+        (
+            "penetration",
+            ah.max_penetration_um,
+            ctd_off.max_penetration_um,
+        ),
+        (
+            "velocity",
+            ah.rebound_velocity_m_s,
+            ctd_off.rebound_velocity_m_s,
+        ),
+        (
+            "substrate temperature",
+            ah.max_substrate_temperature_c,
+            ctd_off.max_substrate_temperature_c,
+        ),
+        (
+            "particle temperature",
+            ah.max_particle_temperature_c,
+            ctd_off.max_particle_temperature_c,
+        ),
+        ("energy", ah.energies.initial_j, ctd_off.energies.initial_j),
+    ] {
+        assert_eq!(a.to_bits(), b.to_bits(), "{name}: {a} vs {b}");
+    }
+    let mut on: Vec<&str> = base.to_vec();
+    on.push("thermal.mode=coupled");
+    let ctd = solve(&case(&on));
+    assert!(ctd.heat.gap_to_particle_j != 0.0);
+    assert!(
+        (ctd.max_particle_temperature_c - ah.max_particle_temperature_c).abs() > 0.1,
+        "conduction changes the particle's hottest element: {} vs {}",
+        ctd.max_particle_temperature_c,
+        ah.max_particle_temperature_c
+    );
+}
+
+/// Cooling after the impact: the hot spots relax, nothing is created, and the time above
+/// the glass transition grows with the cooling time (the particle, preheated to 150 °C
+/// above PEEK's Tg of 145 °C, keeps the crater floor soft while it stays in contact).
+#[test]
+fn cooling_relaxes_the_hot_spots_and_extends_the_time_above_tg() {
+    let base = [
+        "mesh.cells_per_diameter=4",
+        "particle.velocity_m_s=550",
+        "end_time_ns=80",
+        "thermal.mode=coupled",
+    ];
+    let hot = solve(&case(&base));
+    let mut cooled: Vec<&str> = base.to_vec();
+    cooled.push("thermal.cooling_time_us=2");
+    let cold = solve(&case(&cooled));
+    let report = cold.cooling.expect("a cooling phase ran");
+    println!("{report:#?}");
+    assert!(report.steps >= 10);
+    assert!((report.duration_s - 2e-6).abs() < 1e-15);
+    let final_c = report.final_max_temperature_k - coldspray::material::ZERO_CELSIUS_K;
+    assert!(
+        final_c < hot.max_substrate_temperature_c,
+        "{final_c} >= {}",
+        hot.max_substrate_temperature_c
+    );
+    assert!(final_c > cold.substrate_temperature_c);
+    // The impact phase is the same run; the cooling only adds time.
+    assert_eq!(
+        hot.crater_depth_um.to_bits(),
+        cold.crater_depth_um.to_bits()
+    );
+    let (tg_hot, tg_cold) = (
+        hot.time_above_tg_ns.unwrap(),
+        cold.time_above_tg_ns.unwrap(),
+    );
+    assert!(
+        tg_hot > 0.0 && tg_cold > tg_hot + 100.0,
+        "{tg_hot} -> {tg_cold}"
+    );
+}
