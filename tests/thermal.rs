@@ -157,3 +157,46 @@ fn cooling_relaxes_the_hot_spots_and_extends_the_time_above_tg() {
         "{tg_hot} -> {tg_cold}"
     );
 }
+
+/// The paper's melting study (Fig 8): CTD at 550 m/s and Tp 150 °C gives a melted zone that is
+/// thin and small against the crater, and it grows with velocity. Melting is a thin-layer
+/// effect, so it needs a fine mesh: at 8 and 12 cells per diameter the hottest cell stays
+/// below Tm at 550 m/s (282 and 329 °C); at 16 it melts. About 15 minutes on 2 cores:
+/// `cargo test --release --test thermal -- --ignored`.
+#[test]
+#[ignore = "about 15 minutes on 2 cores (16 cells per diameter, two velocities)"]
+fn coupled_analysis_melts_a_thin_layer_that_grows_with_velocity() {
+    let run = |v: f64| {
+        solve(&case(&[
+            "mesh.cells_per_diameter=16",
+            &format!("particle.velocity_m_s={v}"),
+            "end_time_ns=120",
+            "thermal.mode=coupled",
+        ]))
+    };
+    let slow = run(550.0);
+    let fast = run(650.0);
+    for s in [&slow, &fast] {
+        println!(
+            "{} m/s: crater {:.2} µm, melted {:.2} µm³, melt depth {:.2} µm, {:.1} ns above Tm, max {:.0} °C",
+            s.velocity_m_s,
+            s.crater_depth_um,
+            s.melted_volume_um3,
+            s.melt_depth_um,
+            s.time_above_tm_ns,
+            s.max_substrate_temperature_c
+        );
+        assert!(s.melted_volume_um3 > 0.0, "a melted zone exists");
+        assert!(
+            s.melt_depth_um < 0.25 * s.crater_depth_um,
+            "thin against the crater"
+        );
+        // The crater is at least a spherical cap of the particle's radius and the crater
+        // depth; the melt is a small part of it.
+        let r = 0.5 * s.diameter_um;
+        let d = s.crater_depth_um.min(2.0 * r);
+        let cap = std::f64::consts::PI * d * d * (3.0 * r - d) / 3.0;
+        assert!(s.melted_volume_um3 < 0.05 * cap, "small against the crater");
+    }
+    assert!(fast.melted_volume_um3 > slow.melted_volume_um3);
+}
