@@ -43,7 +43,7 @@ use coldspray_thermal::{
     MaterialField, ThermalError, ThermalMaterial, TimeAbove, effusivity_fraction, melt_profile,
 };
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Which heat paths are on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,7 +84,7 @@ impl HeatSettings {
 }
 
 /// Heat exchanged so far (J, in the modelled part).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct HeatAccount {
     /// Friction heat deposited in the particle.
     pub friction_to_particle_j: f64,
@@ -154,6 +154,29 @@ impl CoolingPlan {
 
 /// The cooling phase takes at least this many steps (–).
 pub const COOLING_MIN_STEPS: f64 = 20.0;
+
+/// Everything of the heat model that changes during a run, for a checkpoint: the
+/// accumulators and the last cell temperatures the melt bookkeeping saw (the temperatures
+/// themselves live in the mechanical solvers' states).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeatState {
+    /// Heat exchanged so far.
+    pub account: HeatAccount,
+    /// Time above the melting temperature per cell.
+    pub above_tm: TimeAbove,
+    /// Time above the glass transition per cell.
+    pub above_tg: Option<TimeAbove>,
+    /// Highest substrate temperature so far (K).
+    pub max_temperature: f64,
+    /// Largest melted volume so far (m³).
+    pub max_melted_volume: f64,
+    /// Largest melt depth so far (m).
+    pub max_melt_depth: f64,
+    /// Cell temperatures of the melt bookkeeping after the last step (K).
+    pub watched: Vec<f64>,
+    /// Stable step of the conduction after the last step (s).
+    pub stable_dt: f64,
+}
 
 /// What the cooling phase did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -288,6 +311,64 @@ impl ImpactHeat {
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         Ok(heat)
+    }
+
+    /// The state to checkpoint.
+    pub fn state(&self) -> HeatState {
+        let w = &self.watch;
+        HeatState {
+            account: self.account,
+            above_tm: w.above_tm.clone(),
+            above_tg: w.above_tg.clone(),
+            max_temperature: w.max_temperature,
+            max_melted_volume: w.max_melted_volume,
+            max_melt_depth: w.max_melt_depth,
+            watched: w.now.clone(),
+            stable_dt: self.stable_dt,
+        }
+    }
+
+    /// Pours a checkpointed state into a model built from the same case.
+    pub fn restore(&mut self, state: HeatState) -> Result<(), ThermalError> {
+        let n = self.cell_t.len();
+        let lengths = [
+            ("heat state: watched temperatures", state.watched.len()),
+            ("heat state: time above Tm", state.above_tm.time.len()),
+            (
+                "heat state: time above Tg",
+                state.above_tg.as_ref().map_or(n, |t| t.time.len()),
+            ),
+        ];
+        for (what, got) in lengths {
+            if got != n {
+                return Err(ThermalError::InvalidParameter {
+                    field: what,
+                    value: got as f64,
+                    allowed: "one entry per substrate cell of the model",
+                });
+            }
+        }
+        if state.above_tg.is_some() != self.watch.above_tg.is_some() {
+            return Err(ThermalError::InvalidParameter {
+                field: "heat state: time above Tg",
+                value: f64::NAN,
+                allowed: "present exactly when the substrate has a glass transition",
+            });
+        }
+        self.account = state.account;
+        let w = &mut self.watch;
+        w.above_tm = state.above_tm;
+        w.above_tg = state.above_tg;
+        w.max_temperature = state.max_temperature;
+        w.max_melted_volume = state.max_melted_volume;
+        w.max_melt_depth = state.max_melt_depth;
+        w.now = state.watched;
+        w.before.copy_from_slice(&w.now);
+        self.stable_dt = state.stable_dt;
+        self.cell_heat.iter_mut().for_each(|q| *q = 0.0);
+        self.cell_points.iter_mut().for_each(|c| *c = 0);
+        self.touched.clear();
+        Ok(())
     }
 
     /// Largest stable step of the explicit conduction (s); infinite without conduction.

@@ -148,7 +148,7 @@ fn hot_part(x0: f64, t0: f64, x1: f64, t1: f64, threshold: f64) -> (f64, f64) {
 
 /// Accumulates, per cell or node, the time spent at or above a threshold temperature, with the
 /// temperature linear in time within each step (exact for a linear history).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeAbove {
     /// The threshold temperature (K).
     pub threshold: f64,
