@@ -16,6 +16,6 @@ pub mod penalty;
 pub use leakage::{Leakage, material_volume_inside};
 pub use locate::{CellLocation, interpolate_cell_field};
 pub use penalty::{
-    CouplingEnergies, CouplingError, CouplingSettings, CouplingStep, EulerSide, LagrangeSide,
-    PenaltyCoupling,
+    CouplingEnergies, CouplingError, CouplingSettings, CouplingState, CouplingStep, EulerSide,
+    LagrangeSide, PenaltyCoupling, PointState,
 };

@@ -136,12 +136,24 @@ pub struct CouplingEnergies {
 }
 
 /// Per-point state carried from step to step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct PointState {
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointState {
     /// Accumulated penetration `d` (m).
-    penetration: f64,
+    pub penetration: f64,
     /// Tangential (friction) force (N) on the surface.
-    tangential: [f64; 3],
+    pub tangential: [f64; 3],
+}
+
+/// Everything of a [`PenaltyCoupling`] that changes during a run, for a checkpoint: the
+/// per-point penetrations and friction forces and the accumulated energies.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CouplingState {
+    /// State of each coupling point.
+    pub points: Vec<PointState>,
+    /// Energies accumulated so far.
+    pub energies: CouplingEnergies,
+    /// Grid nodes of the last computed step.
+    pub grid_nodes: usize,
 }
 
 /// Per-point result of one step, scattered afterwards in a fixed order.
@@ -167,7 +179,7 @@ struct PointOutput {
 }
 
 /// What one coupling step did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CouplingStep {
     /// Points in contact.
     pub active_points: usize,
@@ -319,6 +331,30 @@ impl PenaltyCoupling {
             .iter()
             .filter(|o| o.friction > 0.0)
             .map(|o| (o.position, o.friction))
+    }
+
+    /// A snapshot of the state that changes during a run (see [`CouplingState`]).
+    pub fn state(&self) -> CouplingState {
+        CouplingState {
+            points: self.state.clone(),
+            energies: self.energies,
+            grid_nodes: self.grid_nodes,
+        }
+    }
+
+    /// Pour a snapshot back into a coupling built on the same facets and settings.
+    pub fn restore(&mut self, s: CouplingState) -> Result<(), CouplingError> {
+        if s.points.len() != self.state.len() {
+            return Err(CouplingError::Length {
+                what: "snapshot coupling points",
+                got: s.points.len(),
+                expected: self.state.len(),
+            });
+        }
+        self.state = s.points;
+        self.energies = s.energies;
+        self.grid_nodes = s.grid_nodes;
+        Ok(())
     }
 
     /// Penetration of every point (m); zero where not in contact.

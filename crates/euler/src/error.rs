@@ -88,4 +88,14 @@ pub enum EulerError {
         /// Length expected.
         expected: usize,
     },
+    /// A snapshot does not fit the solver it is restored into (another grid or materials).
+    #[error("snapshot {what} has {got} entries, the solver has {expected}")]
+    SnapshotSize {
+        /// Which array.
+        what: &'static str,
+        /// Entries in the snapshot.
+        got: usize,
+        /// Entries the solver has.
+        expected: usize,
+    },
 }

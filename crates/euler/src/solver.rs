@@ -102,7 +102,7 @@ pub(crate) struct Scratch {
 }
 
 /// Running totals since the start (the conservation ledger).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Ledger {
     pub outflow_mass: [f64; MAX_MATERIALS],
     pub outflow_momentum: [f64; 3],
@@ -148,7 +148,7 @@ pub struct CouplingParts<'a> {
 }
 
 /// Stable-step estimate of a kernel: `dt` and the cell that limits it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StableStep {
     /// Largest stable step (s); infinite when the grid holds no material.
     pub dt: f64,

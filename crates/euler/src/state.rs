@@ -8,7 +8,7 @@ pub const MAX_MATERIALS: usize = 4;
 pub(crate) const SPECIFIC: usize = 9;
 
 /// Cell-centred state of one real material, one entry per cell.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MaterialFields {
     /// Volume fraction `φ_m` of the cell occupied by this material (–).
     pub volume_fraction: Vec<f64>,
@@ -71,7 +71,7 @@ impl MaterialFields {
 }
 
 /// Cell-centred state of all materials.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CellState {
     /// One entry per real material, in the order given to the solver.
     pub materials: Vec<MaterialFields>,
@@ -82,7 +82,7 @@ pub struct CellState {
 }
 
 /// Nodal state.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NodeState {
     /// Velocity at the half step `t − dt/2` between steps (m/s).
     pub velocity: Vec<[f64; 3]>,

@@ -17,7 +17,7 @@ use crate::settings::{SolverSettings, StressRate};
 use crate::stress_rate::{Mat3, jaumann, mul_transpose, polar_rotation, rotate};
 
 /// Cumulative energies of one element (J).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ElementEnergy {
     /// Internal energy, elastic + plastic: `Σ V ½(σ^{n−1} + σ^n) : D Δt` (J).
     pub internal: f64,
@@ -32,7 +32,7 @@ pub struct ElementEnergy {
 /// What the return mapping of an element remembers between steps: a lower bound of the
 /// zero-rate yield stress, valid while the temperature does not rise (a trial stress below
 /// it skips the return), and the last plastic strain rate (the next return's first guess).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct YieldCache {
     /// Zero-rate yield stress at the time of caching (Pa); 0 after a plastic step.
     pub yield_stress: f64,

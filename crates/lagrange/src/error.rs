@@ -48,4 +48,14 @@ pub enum LagrangeError {
     /// The mesh has no elements.
     #[error("the mesh has no elements")]
     EmptyMesh,
+    /// A snapshot does not fit the body it is restored into (another mesh).
+    #[error("snapshot {what} has {got} entries, the body has {expected}")]
+    SnapshotSize {
+        /// Which array.
+        what: &'static str,
+        /// Entries in the snapshot.
+        got: usize,
+        /// Entries the body has.
+        expected: usize,
+    },
 }

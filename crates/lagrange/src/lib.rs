@@ -31,4 +31,4 @@ pub use energy::Energies;
 pub use error::LagrangeError;
 pub use rigid_wall::RigidWall;
 pub use settings::{BulkViscosity, Hourglass, HourglassForm, SolverSettings, StressRate};
-pub use solid::{Axis, Solid, StepEstimate};
+pub use solid::{Axis, Solid, SolidState, StepEstimate};

@@ -37,7 +37,9 @@ pub fn radial_return_warm<H: Hardening + ?Sized>(
         ))
     };
     let y0 = at(0.0);
-    if q_trial <= y0.yield_stress {
+    // A non-finite trial stress is handed back as it is, for the caller's finiteness check
+    // to name the element (the bracket below would be NaN).
+    if q_trial <= y0.yield_stress || !q_trial.is_finite() {
         return ReturnMapping {
             deviatoric_stress: trial,
             plastic_increment: 0.0,

@@ -75,7 +75,9 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
         })
     };
     let y0 = at(0.0);
-    if q_trial <= y0.yield_stress {
+    // A non-finite trial stress is handed back as it is, for the caller to report (the
+    // bracket below would be NaN).
+    if q_trial <= y0.yield_stress || !q_trial.is_finite() {
         return ReturnMapping {
             deviatoric_stress: trial,
             plastic_increment: 0.0,
@@ -181,6 +183,16 @@ mod tests {
     fn sigma(h: &HardeningLaw, eps: f64, rate: f64, t: f64) -> f64 {
         h.flow_stress(&HardeningInput::new(eps, rate, t))
             .yield_stress
+    }
+
+    /// An infinite trial stress made the bracket NaN and `clamp` panicked.
+    #[test]
+    fn a_non_finite_trial_stress_is_returned_not_a_panic() {
+        let (h, g, _) = law("copper");
+        let trial = SymTensor([f64::INFINITY, 0.0, -1e8, 0.0, 0.0, 0.0]).deviator();
+        let r = radial_return(&h, trial, g, 0.3, 400.0, 1e-9);
+        assert!(!r.deviatoric_stress.von_mises().is_finite());
+        assert_eq!(r.plastic_increment, 0.0);
     }
 
     #[test]
