@@ -82,8 +82,29 @@ impl GridSpec {
         }
     }
 
+    /// Number of cells the grid would have, from the plan alone (nothing is allocated):
+    /// the same checks as [`GridSpec::build`], for a memory estimate before building.
+    pub fn planned_cells(&self) -> Result<u64, MeshError> {
+        let sides = self.plan()?;
+        let total: f64 = sides.iter().map(|[a, b]| a.cells() + b.cells()).product();
+        Ok(total as u64)
+    }
+
     /// Build the grid described in the module documentation.
     pub fn build(&self) -> Result<RectilinearGrid, MeshError> {
+        let sides = self.plan()?;
+        let axes: Vec<Vec<f64>> = sides.iter().map(|[lo, hi]| axis(lo, hi)).collect();
+        let grid = RectilinearGrid {
+            x: axes[0].clone(),
+            y: axes[1].clone(),
+            z: axes[2].clone(),
+        };
+        tracing::debug!(cells = ?grid.cells(), total = grid.cell_count(), "graded grid");
+        Ok(grid)
+    }
+
+    /// Check the request and plan the cells of each side of each axis.
+    fn plan(&self) -> Result<Vec<[Side; 2]>, MeshError> {
         let h = self.spacing;
         positive("spacing", h)?;
         positive("half_width[0]", self.half_width[0])?;
@@ -131,14 +152,7 @@ impl GridSpec {
                 limit: MAX_GRID_CELLS,
             });
         }
-        let axes: Vec<Vec<f64>> = sides.iter().map(|[lo, hi]| axis(lo, hi)).collect();
-        let grid = RectilinearGrid {
-            x: axes[0].clone(),
-            y: axes[1].clone(),
-            z: axes[2].clone(),
-        };
-        tracing::debug!(cells = ?grid.cells(), total = grid.cell_count(), "graded grid");
-        Ok(grid)
+        Ok(sides)
     }
 }
 
@@ -294,6 +308,14 @@ fn axis(lo: &Side, hi: &Side) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn planned_cells_match_the_built_grid() {
+        for spec in [GridSpec::default(), GridSpec::paper(20e-6, 7.0)] {
+            let planned = spec.planned_cells().unwrap();
+            assert_eq!(planned, spec.build().unwrap().cell_count() as u64);
+        }
+    }
 
     /// Check one axis: uniform `h` on `[box_lo, box_hi]`, growth ≤ r outward on both sides,
     /// ends exactly at `[lo, hi]`, and 0 a node.

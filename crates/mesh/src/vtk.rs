@@ -53,7 +53,7 @@ pub struct NamedField<'a> {
 }
 
 /// One dataset of a `.pvd` collection.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PvdEntry {
     /// Time of the dataset (s).
     pub time: f64,
