@@ -248,10 +248,26 @@ pub struct Solver {
     /// Bulk viscosity (default linear 0.06, quadratic 1.2).
     #[serde(default)]
     pub bulk_viscosity: BulkViscosity,
+    /// The run stops when the time step falls below this fraction of the first step (–),
+    /// default 1e-3: a collapsing step means a crushed element or cell.
+    #[serde(default = "default_min_dt_fraction")]
+    pub min_dt_fraction: f64,
+    /// The run stops when the relative energy balance error exceeds this at an output
+    /// time (–), default 0.05.
+    #[serde(default = "default_max_energy_error")]
+    pub max_energy_error: f64,
 }
 
 fn default_cfl() -> f64 {
     0.8
+}
+
+fn default_min_dt_fraction() -> f64 {
+    1e-3
+}
+
+fn default_max_energy_error() -> f64 {
+    0.05
 }
 
 impl Default for Solver {
@@ -261,6 +277,8 @@ impl Default for Solver {
             hourglass: Hourglass::default(),
             stress_rate: StressRate::default(),
             bulk_viscosity: BulkViscosity::default(),
+            min_dt_fraction: default_min_dt_fraction(),
+            max_energy_error: default_max_energy_error(),
         }
     }
 }
@@ -387,6 +405,25 @@ pub fn example(name: &str) -> Result<&'static str, CaseError> {
         })
 }
 
+/// Largest impact velocity a case may ask for (m/s).
+pub const MAX_VELOCITY_M_S: f64 = 2000.0;
+
+/// Bytes of solver state and scratch per substrate cell and per particle element, for the
+/// memory estimate made before anything is allocated (about 60 and 80 doubles).
+const BYTES_PER_CELL: f64 = 60.0 * 8.0 + 40.0 * 8.0;
+const BYTES_PER_ELEMENT: f64 = 80.0 * 8.0 + 30.0 * 8.0;
+
+/// Memory a run may use (bytes): the machine's physical memory (`/proc/meminfo`), else 16 GB.
+pub fn memory_limit_bytes() -> f64 {
+    let total_kb = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+        t.lines()
+            .find(|l| l.starts_with("MemTotal:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<f64>().ok())
+    });
+    total_kb.map_or(16e9, |kb| kb * 1024.0)
+}
+
 fn range(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), CaseError> {
     if ok && value.is_finite() {
         Ok(())
@@ -461,8 +498,8 @@ impl Case {
         range(
             "particle.velocity_m_s",
             p.velocity_m_s,
-            (0.0..=5000.0).contains(&p.velocity_m_s),
-            "[0, 5000] m/s",
+            p.velocity_m_s > 0.0 && p.velocity_m_s <= MAX_VELOCITY_M_S,
+            "0 < v ≤ 2000 m/s (cold spray reaches about 1200 m/s)",
         )?;
         range(
             "particle.temperature_c",
@@ -495,6 +532,7 @@ impl Case {
             (2..=400).contains(&c),
             "[2, 400]",
         )?;
+        self.check_memory()?;
         range(
             "end_time_ns",
             self.end_time_ns,
@@ -503,6 +541,18 @@ impl Case {
         )?;
         let s = &self.solver;
         range("solver.cfl", s.cfl, s.cfl > 0.0 && s.cfl <= 1.0, "(0, 1]")?;
+        range(
+            "solver.min_dt_fraction",
+            s.min_dt_fraction,
+            s.min_dt_fraction > 0.0 && s.min_dt_fraction < 1.0,
+            "(0, 1)",
+        )?;
+        range(
+            "solver.max_energy_error",
+            s.max_energy_error,
+            s.max_energy_error > 0.0 && s.max_energy_error <= 10.0,
+            "(0, 10]",
+        )?;
         let k = s.hourglass.coefficient;
         range(
             "solver.hourglass.coefficient",
@@ -530,6 +580,78 @@ impl Case {
             i > 0.0 && i <= self.end_time_ns && self.end_time_ns / i <= 1e5,
             "(0, end_time_ns], at most 1e5 intervals",
         )?;
+        Ok(())
+    }
+
+    /// The substrate grid the case asks for (SI units).
+    pub fn grid_spec(&self) -> coldspray_mesh::GridSpec {
+        let s = &self.substrate;
+        let dp = self.particle.diameter_um * 1e-6;
+        let rp = 0.5 * dp;
+        coldspray_mesh::GridSpec {
+            spacing: dp / self.mesh.cells_per_diameter as f64,
+            refined_half_width: [s.refined_half_width_radii * rp; 2],
+            refined_depth: s.refined_depth_diameters * dp,
+            refined_height: s.void_height_diameters * dp,
+            half_width: [s.width_radii * rp; 2],
+            depth: s.depth_radii * rp,
+            void_height: s.void_height_diameters * dp,
+            grading_ratio: s.grading_ratio,
+            symmetry: self.mesh.symmetry,
+        }
+    }
+
+    /// Estimated memory of the model (bytes), from the grid plan and the element count,
+    /// before anything is allocated.
+    pub fn memory_estimate(&self) -> Result<f64, CaseError> {
+        let n = self.mesh.cells_per_diameter as f64;
+        let parts = match self.mesh.symmetry {
+            Symmetry::Quarter => 4.0,
+            Symmetry::Half => 2.0,
+            Symmetry::Full => 1.0,
+        };
+        let body = match self.particle.shape {
+            Shape::Sphere => std::f64::consts::PI / 6.0 * n * n * n,
+            Shape::Cylinder => {
+                let aspect = self.particle.length_um.unwrap_or(0.0) / self.particle.diameter_um;
+                std::f64::consts::PI / 4.0 * n * n * (n * aspect).max(1.0)
+            }
+        } / parts;
+        let eulerian_body = self.particle.formulation == Formulation::Eulerian;
+        let mut bytes = if eulerian_body {
+            // The rod's grid: the body's cells and as much void around it.
+            2.0 * body * BYTES_PER_CELL
+        } else {
+            body * BYTES_PER_ELEMENT
+        };
+        if self.target == Target::Substrate {
+            let cells = self
+                .grid_spec()
+                .planned_cells()
+                .map_err(|e| CaseError::OutOfRange {
+                    field: "substrate".into(),
+                    value: format!("{} cells per diameter", self.mesh.cells_per_diameter),
+                    allowed: format!("a grid that can be built ({e})"),
+                })?;
+            bytes += cells as f64 * BYTES_PER_CELL;
+        }
+        Ok(bytes)
+    }
+
+    fn check_memory(&self) -> Result<(), CaseError> {
+        let need = self.memory_estimate()?;
+        let have = memory_limit_bytes();
+        if need > have {
+            return Err(CaseError::OutOfRange {
+                field: "mesh.cells_per_diameter".into(),
+                value: self.mesh.cells_per_diameter.to_string(),
+                allowed: format!(
+                    "a mesh that fits in memory: this one needs about {:.1} GB, the machine has {:.1} GB",
+                    need / 1e9,
+                    have / 1e9
+                ),
+            });
+        }
         Ok(())
     }
 
@@ -805,7 +927,7 @@ mod tests {
         c.particle.velocity_m_s = -1.0;
         let e = c.validate().unwrap_err().to_string();
         assert!(
-            e.contains("particle.velocity_m_s") && e.contains("[0, 5000]"),
+            e.contains("particle.velocity_m_s") && e.contains("0 < v ≤ 2000 m/s"),
             "{e}"
         );
         let mut c = Case::taylor();

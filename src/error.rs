@@ -64,10 +64,73 @@ pub enum DriverError {
     /// The substrate grid could not be set up or measured.
     #[error("substrate: {0}")]
     Substrate(#[from] coldspray_euler::EulerError),
+    /// The material of one field could not be found or read.
+    #[error("{field} = {name:?}: {source}")]
+    MaterialOf {
+        /// The case field (`substrate.material`).
+        field: &'static str,
+        /// The name or path given.
+        name: String,
+        /// Why it could not be loaded.
+        source: coldspray_material::MaterialError,
+    },
+    /// A run-time guard stopped the run (the last state was written for inspection).
+    #[error("step {cycle} at t = {time_ns:.3} ns: {cause}")]
+    Guard {
+        /// Step at which it stopped.
+        cycle: u64,
+        /// Simulated time (ns).
+        time_ns: f64,
+        /// What the guard saw, and where.
+        cause: Guard,
+    },
+    /// A checkpoint could not be written, read or used.
+    #[error("checkpoint {path}: {message}")]
+    Checkpoint {
+        /// The file or folder.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// The run was stopped by the caller.
     #[error("stopped at t = {time_ns:.3} ns")]
     Stopped {
         /// Simulated time (ns).
         time_ns: f64,
+    },
+}
+
+/// What a run-time guard of the time loop saw.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum Guard {
+    /// A position, velocity or energy is NaN or infinite.
+    #[error("{what} of {place} is not finite")]
+    NonFinite {
+        /// The quantity.
+        what: &'static str,
+        /// Where (`particle node 12`, `substrate node 4031`, `the model`).
+        place: String,
+    },
+    /// The time step fell below the allowed fraction of the first one.
+    #[error(
+        "the time step fell to {dt:.3e} s, below solver.min_dt_fraction = {fraction} of the first step {first:.3e} s; the smallest stable step is at {place}"
+    )]
+    TimeStepCollapse {
+        /// The step taken (s).
+        dt: f64,
+        /// The first step of the run (s).
+        first: f64,
+        /// `solver.min_dt_fraction`.
+        fraction: f64,
+        /// The element or cell that limits the step.
+        place: String,
+    },
+    /// The energy balance error passed the allowed limit at an output time.
+    #[error("the energy balance error {error:.3e} exceeds solver.max_energy_error = {limit}")]
+    EnergyBalance {
+        /// The relative error (–).
+        error: f64,
+        /// `solver.max_energy_error`.
+        limit: f64,
     },
 }

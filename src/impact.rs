@@ -15,10 +15,13 @@
 //! calls them in order and measures the results (crater, penetration, rebound).
 
 use coldspray_coupling::{
-    CouplingError, CouplingSettings, CouplingStep, EulerSide, LagrangeSide, PenaltyCoupling,
+    CouplingError, CouplingSettings, CouplingState, CouplingStep, EulerSide, LagrangeSide,
+    PenaltyCoupling,
 };
-use coldspray_euler::{Boundaries, Boundary, EulerError, EulerSettings, EulerSolver, InitialState};
-use coldspray_lagrange::{Axis, LagrangeError, Solid, SolverSettings};
+use coldspray_euler::{
+    Boundaries, Boundary, EulerError, EulerSettings, EulerSnapshot, EulerSolver, InitialState,
+};
+use coldspray_lagrange::{Axis, LagrangeError, Solid, SolidState, SolverSettings};
 use coldspray_material::Material;
 use coldspray_mesh::{HexMesh, RectilinearGrid, Symmetry};
 
@@ -119,6 +122,9 @@ pub struct ModelEnergies {
     pub contact_j: f64,
     /// Energy dissipated by friction (J), part of the contact work.
     pub friction_j: f64,
+    /// Heat generated so far (J): the inelastic heat fraction of each side's plastic work
+    /// (adiabatic heating, part of the internal energies) plus the friction dissipation.
+    pub heat_j: f64,
     /// Initial total energy (J).
     pub initial_j: f64,
     /// Relative balance error (–).
@@ -132,6 +138,26 @@ pub struct ImpactStep {
     pub dt: f64,
     /// Coupling summary.
     pub coupling: CouplingStep,
+}
+
+/// Everything of an [`ImpactModel`] that changes during a run, for a checkpoint: the model
+/// is rebuilt from its case, then [`ImpactModel::restore`] pours this back in.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ImpactSnapshot {
+    /// The particle.
+    pub solid: SolidState,
+    /// The substrate.
+    pub substrate: EulerSnapshot,
+    /// The coupling.
+    pub coupling: CouplingState,
+    /// Substrate stable step for the next step (s).
+    pub substrate_dt: f64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Completed steps.
+    pub cycle: u64,
+    /// Coupling summary of the last step.
+    pub last: CouplingStep,
 }
 
 /// The coupled model.
@@ -316,6 +342,9 @@ impl ImpactModel {
             outflow_j: c.outflow_energy,
             contact_j: k.contact_work,
             friction_j: k.friction_dissipated,
+            heat_j: self.solid.material().inelastic_heat_fraction * p.plastic_work
+                + self.substrate.materials()[0].inelastic_heat_fraction * c.plastic_work
+                + k.friction_dissipated,
             initial_j: p.initial + self.substrate_initial,
             error: 0.0,
         };
@@ -335,6 +364,32 @@ impl ImpactModel {
             0.0
         };
         e
+    }
+
+    /// A snapshot of the state that changes during a run (between steps).
+    pub fn state(&self) -> Result<ImpactSnapshot, ImpactError> {
+        Ok(ImpactSnapshot {
+            solid: self.solid.state(),
+            substrate: self.substrate.state()?,
+            coupling: self.coupling.state(),
+            substrate_dt: self.substrate_dt,
+            time: self.time,
+            cycle: self.cycle,
+            last: self.last,
+        })
+    }
+
+    /// Pour a snapshot into a model built from the same case; a snapshot of another mesh
+    /// or grid is refused with the array that does not fit.
+    pub fn restore(&mut self, s: ImpactSnapshot) -> Result<(), ImpactError> {
+        self.solid.restore(s.solid)?;
+        self.substrate.restore(s.substrate)?;
+        self.coupling.restore(s.coupling)?;
+        self.substrate_dt = s.substrate_dt;
+        self.time = s.time;
+        self.cycle = s.cycle;
+        self.last = s.last;
+        Ok(())
     }
 
     /// Simulated time (s).

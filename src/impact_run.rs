@@ -6,15 +6,15 @@ use std::time::Instant;
 
 use coldspray_euler::{Boundaries, Boundary, EulerSettings};
 use coldspray_material::{Material, ZERO_CELSIUS_K};
+use coldspray_mesh::sphere;
 use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd, write_vtr, write_vtu};
-use coldspray_mesh::{GridSpec, sphere};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::case::{Case, SubstrateBoundary, Target};
-use crate::error::DriverError;
+use crate::error::{DriverError, Guard};
 use crate::impact::{ImpactModel, ImpactSetup, ModelEnergies};
 use crate::output::write_atomic;
-use crate::run::{Progress, ProgressInfo, load_material};
+use crate::run::{Progress, ProgressInfo, load_material_for};
 
 /// How the impact ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -42,6 +42,18 @@ impl Outcome {
     }
 }
 
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// It reached the end time.
+    Completed,
+    /// It was stopped by the user (Ctrl-C); a checkpoint lets it continue.
+    Stopped,
+    /// A solver error or a run-time guard stopped it; `failure` says why.
+    Failed,
+}
+
 /// `summary.json` of an impact: the paper's results and the facts of the run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ImpactSummary {
@@ -49,6 +61,11 @@ pub struct ImpactSummary {
     pub version: String,
     /// Case name.
     pub case: String,
+    /// `completed`, `stopped` or `failed`: the results below are those of the end time
+    /// only when completed.
+    pub status: RunStatus,
+    /// Why the run failed (step, time, place and cause), when it did.
+    pub failure: Option<String>,
     /// Particle material.
     pub particle_material: String,
     /// Substrate material.
@@ -114,7 +131,7 @@ pub struct ImpactSummary {
 }
 
 /// One row of `history.csv`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ImpactRow {
     /// Time (ns).
     pub time_ns: f64,
@@ -146,6 +163,26 @@ pub struct ImpactRow {
     pub contact_j: f64,
     /// Boundary work (J).
     pub boundary_work_j: f64,
+    /// Particle plastic work (J), part of its internal energy.
+    pub particle_plastic_j: f64,
+    /// Particle hourglass work (J).
+    pub particle_hourglass_j: f64,
+    /// Particle bulk-viscosity work (J).
+    pub particle_bulk_viscosity_j: f64,
+    /// Substrate plastic work (J), part of its internal energy.
+    pub substrate_plastic_j: f64,
+    /// Substrate hourglass work (J).
+    pub substrate_hourglass_j: f64,
+    /// Kinetic energy lost in the substrate's momentum remap (J).
+    pub substrate_remap_loss_j: f64,
+    /// Energy carried out of the grid by outflowing material (J).
+    pub outflow_j: f64,
+    /// Friction dissipation (J), part of the contact work.
+    pub friction_j: f64,
+    /// Heat generated: inelastic fraction of the plastic work plus friction (J).
+    pub heat_j: f64,
+    /// Initial total energy (J).
+    pub initial_j: f64,
     /// Energy balance error (–).
     pub energy_error: f64,
 }
@@ -218,8 +255,8 @@ impl ImpactRun {
         }
         let p = &case.particle;
         let s = &case.substrate;
-        let particle_material = load_material(&p.material)?;
-        let substrate_material = load_material(&s.material)?;
+        let particle_material = load_material_for("particle.material", &p.material)?;
+        let substrate_material = load_material_for("substrate.material", &s.material)?;
         for (field, t, m) in [
             (
                 "particle.temperature_c",
@@ -248,18 +285,7 @@ impl ImpactRun {
         let h = dp / n;
         let symmetry = case.mesh.symmetry;
         let particle = sphere(rp, h, symmetry)?;
-        let grid = GridSpec {
-            spacing: h,
-            refined_half_width: [s.refined_half_width_radii * rp; 2],
-            refined_depth: s.refined_depth_diameters * dp,
-            refined_height: s.void_height_diameters * dp,
-            half_width: [s.width_radii * rp; 2],
-            depth: s.depth_radii * rp,
-            void_height: s.void_height_diameters * dp,
-            grading_ratio: s.grading_ratio,
-            symmetry,
-        }
-        .build()?;
+        let grid = case.grid_spec().build()?;
         let outer = match s.boundary {
             SubstrateBoundary::NonReflecting => Boundary::NonReflecting,
             SubstrateBoundary::Fixed => Boundary::Fixed,
@@ -294,7 +320,8 @@ impl ImpactRun {
             boundaries,
             coupling: case.contact.settings(),
         };
-        let model = ImpactModel::new(setup).map_err(DriverError::ImpactSetup)?;
+        let mut model = ImpactModel::new(setup).map_err(DriverError::ImpactSetup)?;
+        first_step_fits(&mut model, case)?;
         Ok(ImpactRun {
             case: case.clone(),
             model,
@@ -368,6 +395,16 @@ impl ImpactRun {
             substrate_internal_j: energies.substrate_internal_j,
             contact_j: energies.contact_j,
             boundary_work_j: energies.boundary_work_j,
+            particle_plastic_j: energies.particle_plastic_j,
+            particle_hourglass_j: energies.particle_hourglass_j,
+            particle_bulk_viscosity_j: energies.particle_bulk_viscosity_j,
+            substrate_plastic_j: energies.substrate_plastic_j,
+            substrate_hourglass_j: energies.substrate_hourglass_j,
+            substrate_remap_loss_j: energies.substrate_remap_loss_j,
+            outflow_j: energies.outflow_j,
+            friction_j: energies.friction_j,
+            heat_j: energies.heat_j,
+            initial_j: energies.initial_j,
             energy_error: energies.error,
         }
     }
@@ -566,12 +603,105 @@ fn csv_text(rows: &[ImpactRow]) -> Result<String, DriverError> {
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
+/// The end time must allow at least one step: checked on the built model, whose first
+/// stable step is known exactly.
+fn first_step_fits(model: &mut ImpactModel, case: &Case) -> Result<(), DriverError> {
+    let est = model
+        .solid
+        .compute_forces()
+        .map_err(|e| DriverError::ImpactSetup(e.into()))?;
+    let dt = (case.solver.cfl * est.dt).min(model.substrate.stable_time_step().dt);
+    if case.end_time_ns * 1e-9 < dt {
+        return Err(crate::case::CaseError::OutOfRange {
+            field: "end_time_ns".into(),
+            value: case.end_time_ns.to_string(),
+            allowed: format!("at least one time step of this model, {:.4} ns", dt * 1e9),
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// What the time loop has gathered so far: the history, the ParaView collections, the
+/// extremes and the output schedule. Saved in a checkpoint beside the model's snapshot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LoopState {
+    /// History rows so far.
+    pub history: Vec<ImpactRow>,
+    /// Particle frames so far.
+    pub pvd_particle: Vec<PvdEntry>,
+    /// Substrate frames so far.
+    pub pvd_substrate: Vec<PvdEntry>,
+    /// Time of the next output (s).
+    pub next_output: f64,
+    /// Largest energy error at the output times (–).
+    pub max_error: f64,
+    /// Deepest particle point (m) and when (s).
+    pub max_penetration: f64,
+    /// Time of the deepest point (s).
+    pub time_of_max_penetration: f64,
+    /// Highest substrate temperature at the output times (K).
+    pub max_substrate_temperature: f64,
+    /// Highest particle temperature at the output times (K).
+    pub max_particle_temperature: f64,
+    /// Largest leakage fraction at the output times (–).
+    pub max_leakage: f64,
+    /// Last step (s).
+    pub dt: f64,
+    /// First step of the run (s; 0 before it), the reference of the time-step guard.
+    pub first_dt: f64,
+    /// Wall-clock time of the loop before this segment of the run (s).
+    pub wall_s: f64,
+}
+
+impl LoopState {
+    /// The state at the start of a run.
+    pub fn start(run: &ImpactRun) -> LoopState {
+        LoopState {
+            history: Vec::new(),
+            pvd_particle: Vec::new(),
+            pvd_substrate: Vec::new(),
+            next_output: 0.0,
+            max_error: 0.0,
+            max_penetration: f64::NEG_INFINITY,
+            time_of_max_penetration: 0.0,
+            max_substrate_temperature: run.max_substrate_temperature(),
+            max_particle_temperature: f64::NEG_INFINITY,
+            max_leakage: 0.0,
+            dt: 0.0,
+            first_dt: 0.0,
+            wall_s: 0.0,
+        }
+    }
+}
+
+/// How [`run_impact_with`] runs besides the case.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Write a checkpoint into the output folder every this much simulated time (s).
+    pub checkpoint_every: Option<f64>,
+    /// Continue from this loop state (the model restored from the same checkpoint).
+    pub resume: Option<LoopState>,
+}
+
 /// Run an impact to the case's end time, writing `summary.json`, `history.csv` and the
 /// ParaView files into `out` when given.
 pub fn run_impact(
+    run: ImpactRun,
+    out: Option<&Path>,
+    progress: &mut dyn Progress,
+) -> Result<(ImpactResult, ImpactRun), DriverError> {
+    run_impact_with(run, out, progress, RunOptions::default())
+}
+
+/// [`run_impact`] with checkpoints and restart. With an output folder, a stop by the
+/// caller writes a checkpoint and a summary marked `stopped`; a solver error or a
+/// run-time guard writes the ParaView frame (when enabled) and a summary marked `failed`.
+pub fn run_impact_with(
     mut run: ImpactRun,
     out: Option<&Path>,
     progress: &mut dyn Progress,
+    options: RunOptions,
 ) -> Result<(ImpactResult, ImpactRun), DriverError> {
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|source| DriverError::Io {
@@ -582,135 +712,365 @@ pub fn run_impact(
     let end = run.case.end_time_ns * 1e-9;
     let interval = run.case.output.interval_ns * 1e-9;
     let paraview = run.case.output.paraview;
-    let mut history = Vec::new();
-    let (mut pvd_p, mut pvd_s) = (Vec::new(), Vec::new());
-    let mut next_output = 0.0;
-    let mut max_error: f64 = 0.0;
-    let mut max_pen = f64::NEG_INFINITY;
-    let mut t_max_pen = 0.0;
-    let mut tmax_sub = run.max_substrate_temperature();
-    let mut tmax_particle = f64::NEG_INFINITY;
-    let mut max_leak: f64 = 0.0;
-    let mut dt = 0.0;
+    let mut st = match options.resume {
+        Some(s) => s,
+        None => LoopState::start(&run),
+    };
+    let every = options.checkpoint_every.filter(|e| *e > 0.0);
+    let mut next_checkpoint = every.map_or(f64::INFINITY, |e| {
+        ((run.model.time() / e).floor() + 1.0) * e
+    });
     let started = Instant::now();
+    let wall = |st: &LoopState| st.wall_s + started.elapsed().as_secs_f64();
     loop {
         let t = run.model.time();
         let pen = run.model.particle_penetration();
-        if pen > max_pen {
-            max_pen = pen;
-            t_max_pen = t;
+        if pen > st.max_penetration {
+            st.max_penetration = pen;
+            st.time_of_max_penetration = t;
         }
         let finished = t >= end * (1.0 - 1e-12);
-        if t >= next_output || finished {
-            tmax_sub = tmax_sub.max(run.max_substrate_temperature());
-            tmax_particle = run
+        if t >= st.next_output || finished {
+            st.max_substrate_temperature = st
+                .max_substrate_temperature
+                .max(run.max_substrate_temperature());
+            st.max_particle_temperature = run
                 .model
                 .solid
                 .element_temperatures()
                 .iter()
-                .fold(tmax_particle, |a, &b| a.max(b));
+                .fold(st.max_particle_temperature, |a, &b| a.max(b));
             let e = run.model.energies();
-            max_error = max_error.max(e.error);
-            max_leak = max_leak.max(run.model.leakage_fraction());
-            let row = run.row(&e, dt, tmax_sub);
-            history.push(row);
+            st.max_error = st.max_error.max(e.error);
+            st.max_leakage = st.max_leakage.max(run.model.leakage_fraction());
+            let row = run.row(&e, st.dt, st.max_substrate_temperature);
+            st.history.push(row);
             if let Some(dir) = out {
                 if paraview {
-                    run.write_frame(dir, pvd_p.len(), &mut pvd_p, &mut pvd_s)?;
+                    let index = st.pvd_particle.len();
+                    run.write_frame(dir, index, &mut st.pvd_particle, &mut st.pvd_substrate)?;
                 }
-                write_atomic(&dir.join("history.csv"), csv_text(&history)?.as_bytes())?;
+                write_atomic(&dir.join("history.csv"), csv_text(&st.history)?.as_bytes())?;
             }
-            while next_output <= t {
-                next_output += interval;
+            while st.next_output <= t {
+                st.next_output += interval;
+            }
+            let checked =
+                finite_guard(&run).and_then(|_| energy_guard(&e, run.case.solver.max_energy_error));
+            if let Err(cause) = checked {
+                let error = guard_error(&run, cause);
+                let w = wall(&st);
+                return Err(fail(&mut run, out, &mut st, w, error));
             }
         }
         if finished {
             break;
         }
-        let step = run.model.step().map_err(|source| DriverError::ImpactStep {
-            cycle: run.model.cycle(),
-            time_ns: run.model.time() * 1e9,
-            source,
-        })?;
-        dt = step.dt;
+        if let (Some(dir), Some(e)) = (out, every) {
+            if t >= next_checkpoint {
+                let mut saved = st.clone();
+                saved.wall_s = wall(&st);
+                crate::checkpoint::save(dir, &run, &saved, every)?;
+                while next_checkpoint <= t {
+                    next_checkpoint += e;
+                }
+            }
+        }
+        let step = match run.model.step() {
+            Ok(step) => step,
+            Err(source) => {
+                let error = DriverError::ImpactStep {
+                    cycle: run.model.cycle(),
+                    time_ns: run.model.time() * 1e9,
+                    source,
+                };
+                let w = wall(&st);
+                return Err(fail(&mut run, out, &mut st, w, error));
+            }
+        };
+        st.dt = step.dt;
+        if st.first_dt == 0.0 {
+            st.first_dt = step.dt;
+        }
+        if let Err(cause) = step_guards(&run, &st) {
+            let error = guard_error(&run, cause);
+            let w = wall(&st);
+            return Err(fail(&mut run, out, &mut st, w, error));
+        }
         let info = ProgressInfo {
             time: run.model.time(),
             end_time: end,
             cycle: run.model.cycle(),
-            dt,
+            dt: st.dt,
         };
         if !progress.update(&info) {
+            if let Some(dir) = out {
+                let mut saved = st.clone();
+                saved.wall_s = wall(&st);
+                crate::checkpoint::save(dir, &run, &saved, every)?;
+                let summary = run.summary(&saved, RunStatus::Stopped, None)?;
+                write_summary(dir, &summary)?;
+            }
             return Err(DriverError::Stopped {
                 time_ns: info.time * 1e9,
             });
         }
     }
-    let wall_s = started.elapsed().as_secs_f64();
-    let energies = run.model.energies();
-    let m = &run.model;
-    let v = m.particle_velocity();
-    let contact = m.last_coupling().active_points;
-    let outcome = Outcome::classify(contact, v[2], run.case.particle.velocity_m_s);
-    let cells = m.substrate.grid().cell_count();
-    let elements = m.solid.element_count();
-    let cycles = m.cycle();
-    let per_s = |n: usize| {
-        if wall_s > 0.0 {
-            n as f64 * cycles as f64 / wall_s
-        } else {
-            0.0
-        }
-    };
+    st.wall_s = wall(&st);
+    let summary = run.summary(&st, RunStatus::Completed, None)?;
     let section = run.section()?;
-    let max_sub_eqps = {
-        let mut e = vec![0.0; cells];
-        m.substrate.plastic_strain_into(&mut e)?;
-        e.iter().fold(0.0f64, |a, &b| a.max(b))
-    };
-    let summary = ImpactSummary {
-        version: env!("CARGO_PKG_VERSION").into(),
-        case: run.case.name.clone(),
-        particle_material: run.particle_material.name.clone(),
-        substrate_material: run.substrate_material.name.clone(),
-        diameter_um: run.case.particle.diameter_um,
-        velocity_m_s: run.case.particle.velocity_m_s,
-        particle_temperature_c: run.case.particle.temperature_c,
-        substrate_temperature_c: run.case.substrate.temperature_c,
-        cells_per_diameter: run.case.mesh.cells_per_diameter,
-        crater_depth_um: m.crater_depth() * 1e6,
-        max_penetration_um: max_pen * 1e6,
-        time_of_max_penetration_ns: t_max_pen * 1e9,
-        rebound_velocity_m_s: v[2],
-        outcome,
-        embedded_fraction: m.embedded_fraction(),
-        contact_points_at_end: contact,
-        max_substrate_temperature_c: tmax_sub - ZERO_CELSIUS_K,
-        max_particle_temperature_c: tmax_particle - ZERO_CELSIUS_K,
-        max_substrate_plastic_strain: max_sub_eqps,
-        max_particle_plastic_strain: m.solid.element_eqps().iter().fold(0.0, |a, &b| a.max(b)),
-        max_leakage_fraction: max_leak,
-        energies,
-        energy_error: energies.error,
-        max_energy_error: max_error.max(energies.error),
-        end_time_ns: m.time() * 1e9,
-        cells,
-        elements,
-        cycles,
-        wall_s,
-        element_cycles_per_s: per_s(elements),
-        cell_cycles_per_s: per_s(cells),
-        threads: rayon::current_num_threads(),
-    };
     if let Some(dir) = out {
-        let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
-        write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+        write_summary(dir, &summary)?;
     }
     Ok((
         ImpactResult {
             summary,
-            history,
+            history: st.history,
             section,
         },
         run,
     ))
+}
+
+fn write_summary(dir: &Path, summary: &ImpactSummary) -> Result<(), DriverError> {
+    let json = serde_json::to_string_pretty(summary).unwrap_or_default();
+    write_atomic(&dir.join("summary.json"), json.as_bytes())
+}
+
+fn guard_error(run: &ImpactRun, cause: Guard) -> DriverError {
+    DriverError::Guard {
+        cycle: run.model.cycle(),
+        time_ns: run.model.time() * 1e9,
+        cause,
+    }
+}
+
+/// The energy balance error must be finite and within `limit`.
+fn energy_guard(e: &ModelEnergies, limit: f64) -> Result<(), Guard> {
+    if !e.error.is_finite() {
+        return Err(Guard::NonFinite {
+            what: "the energy balance",
+            place: "the model".into(),
+        });
+    }
+    if e.error > limit {
+        return Err(Guard::EnergyBalance {
+            error: e.error,
+            limit,
+        });
+    }
+    Ok(())
+}
+
+/// Finite particle positions and velocities and substrate node velocities; the error
+/// names the first node that is not.
+fn finite_guard(run: &ImpactRun) -> Result<(), Guard> {
+    let m = &run.model;
+    let finite = |v: &[f64; 3]| v.iter().all(|c| c.is_finite());
+    for (what, values) in [
+        ("position", m.solid.positions()),
+        ("velocity", m.solid.velocities()),
+    ] {
+        if let Some(n) = values.iter().position(|v| !finite(v)) {
+            return Err(Guard::NonFinite {
+                what,
+                place: format!("particle node {n}"),
+            });
+        }
+    }
+    if let Some(n) = m.substrate.velocities().iter().position(|v| !finite(v)) {
+        return Err(Guard::NonFinite {
+            what: "velocity",
+            place: format!("substrate node {n}"),
+        });
+    }
+    Ok(())
+}
+
+/// After every step: [`finite_guard`], and a time step not collapsed below
+/// `solver.min_dt_fraction` of the first.
+fn step_guards(run: &ImpactRun, st: &LoopState) -> Result<(), Guard> {
+    finite_guard(run)?;
+    let m = &run.model;
+    let fraction = run.case.solver.min_dt_fraction;
+    if st.dt < fraction * st.first_dt {
+        // Where the step is smallest: the particle element or the substrate cell.
+        let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
+            (0, f64::INFINITY),
+            |a, (i, &d)| if d < a.1 { (i, d) } else { a },
+        );
+        let sub = m.substrate.last_stable_step();
+        let place = if run.case.solver.cfl * dt_e <= sub.dt {
+            format!("particle element {e}")
+        } else {
+            let [nx, ny, _] = m.substrate.grid().cells();
+            let c = sub.cell;
+            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            format!("substrate cell {c} (i, j, k = {i}, {j}, {k})")
+        };
+        return Err(Guard::TimeStepCollapse {
+            dt: st.dt,
+            first: st.first_dt,
+            fraction,
+            place,
+        });
+    }
+    Ok(())
+}
+
+/// Write what there is of a failed run for inspection, the ParaView frame of the state
+/// it stopped in (when enabled) and a summary marked `failed`, and return the error.
+fn fail(
+    run: &mut ImpactRun,
+    out: Option<&Path>,
+    st: &mut LoopState,
+    wall_s: f64,
+    error: DriverError,
+) -> DriverError {
+    let Some(dir) = out else {
+        return error;
+    };
+    st.wall_s = wall_s;
+    let message = error.to_string();
+    let written = (|| {
+        // The frame of this state, unless the output just written shows it already.
+        let shown = st.pvd_particle.last().map(|e| e.time) == Some(run.model.time());
+        if run.case.output.paraview && !shown {
+            let index = st.pvd_particle.len();
+            run.write_frame(dir, index, &mut st.pvd_particle, &mut st.pvd_substrate)?;
+        }
+        let summary = run.summary(st, RunStatus::Failed, Some(message))?;
+        write_summary(dir, &summary)
+    })();
+    if let Err(e) = written {
+        tracing::warn!("the failed state could not be written: {e}");
+    }
+    error
+}
+
+impl ImpactRun {
+    /// The summary of the run as it stands, from the loop's accumulators.
+    fn summary(
+        &mut self,
+        st: &LoopState,
+        status: RunStatus,
+        failure: Option<String>,
+    ) -> Result<ImpactSummary, DriverError> {
+        let energies = self.model.energies();
+        let m = &self.model;
+        let v = m.particle_velocity();
+        let contact = m.last_coupling().active_points;
+        let outcome = Outcome::classify(contact, v[2], self.case.particle.velocity_m_s);
+        let cells = m.substrate.grid().cell_count();
+        let elements = m.solid.element_count();
+        let cycles = m.cycle();
+        let wall_s = st.wall_s;
+        let per_s = |n: usize| {
+            if wall_s > 0.0 {
+                n as f64 * cycles as f64 / wall_s
+            } else {
+                0.0
+            }
+        };
+        let max_sub_eqps = {
+            let mut e = vec![0.0; cells];
+            m.substrate.plastic_strain_into(&mut e)?;
+            e.iter().fold(0.0f64, |a, &b| a.max(b))
+        };
+        Ok(ImpactSummary {
+            version: env!("CARGO_PKG_VERSION").into(),
+            case: self.case.name.clone(),
+            status,
+            failure,
+            particle_material: self.particle_material.name.clone(),
+            substrate_material: self.substrate_material.name.clone(),
+            diameter_um: self.case.particle.diameter_um,
+            velocity_m_s: self.case.particle.velocity_m_s,
+            particle_temperature_c: self.case.particle.temperature_c,
+            substrate_temperature_c: self.case.substrate.temperature_c,
+            cells_per_diameter: self.case.mesh.cells_per_diameter,
+            crater_depth_um: m.crater_depth() * 1e6,
+            max_penetration_um: st.max_penetration * 1e6,
+            time_of_max_penetration_ns: st.time_of_max_penetration * 1e9,
+            rebound_velocity_m_s: v[2],
+            outcome,
+            embedded_fraction: m.embedded_fraction(),
+            contact_points_at_end: contact,
+            max_substrate_temperature_c: st.max_substrate_temperature - ZERO_CELSIUS_K,
+            max_particle_temperature_c: st.max_particle_temperature - ZERO_CELSIUS_K,
+            max_substrate_plastic_strain: max_sub_eqps,
+            max_particle_plastic_strain: m.solid.element_eqps().iter().fold(0.0, |a, &b| a.max(b)),
+            max_leakage_fraction: st.max_leakage,
+            energies,
+            energy_error: energies.error,
+            max_energy_error: st.max_error.max(energies.error),
+            end_time_ns: m.time() * 1e9,
+            cells,
+            elements,
+            cycles,
+            wall_s,
+            element_cycles_per_s: per_s(elements),
+            cell_cycles_per_s: per_s(cells),
+            threads: rayon::current_num_threads(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tiny() -> ImpactRun {
+        let mut case = Case::default();
+        case.mesh.cells_per_diameter = 4;
+        case.end_time_ns = 5.0;
+        case.output.interval_ns = 1.0;
+        ImpactRun::build(&case).unwrap()
+    }
+
+    #[test]
+    fn the_step_guards_name_the_node_and_the_limiting_place() {
+        let mut run = tiny();
+        let mut st = LoopState::start(&run);
+        st.first_dt = 1e-12;
+        st.dt = 1e-12;
+        assert_eq!(step_guards(&run, &st), Ok(()));
+        st.dt = 0.5e-15;
+        match step_guards(&run, &st) {
+            Err(Guard::TimeStepCollapse { place, .. }) => {
+                assert!(
+                    place.starts_with("particle element") || place.starts_with("substrate cell")
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        st.dt = 1e-12;
+        run.model.substrate.velocities_mut()[123][1] = f64::INFINITY;
+        assert_eq!(
+            step_guards(&run, &st),
+            Err(Guard::NonFinite {
+                what: "velocity",
+                place: "substrate node 123".into()
+            })
+        );
+    }
+
+    #[test]
+    fn the_energy_guard_refuses_a_non_finite_or_large_error() {
+        let mut e = ModelEnergies {
+            error: 0.01,
+            ..ModelEnergies::default()
+        };
+        assert_eq!(energy_guard(&e, 0.05), Ok(()));
+        e.error = 0.06;
+        assert!(matches!(
+            energy_guard(&e, 0.05),
+            Err(Guard::EnergyBalance { .. })
+        ));
+        e.error = f64::NAN;
+        assert!(matches!(
+            energy_guard(&e, 0.05),
+            Err(Guard::NonFinite { .. })
+        ));
+    }
 }

@@ -12,6 +12,7 @@ pub use coldspray_mesh as mesh;
 pub use coldspray_thermal as thermal;
 
 pub mod case;
+pub mod checkpoint;
 pub mod error;
 pub mod euler_rod;
 pub mod impact;
@@ -20,6 +21,9 @@ pub mod output;
 pub mod run;
 
 pub use case::{Case, CaseError};
-pub use error::DriverError;
-pub use impact_run::{ImpactResult, ImpactRun, ImpactSummary, Outcome, run_impact};
+pub use error::{DriverError, Guard};
+pub use impact_run::{
+    ImpactResult, ImpactRun, ImpactSummary, LoopState, Outcome, RunOptions, RunStatus, run_impact,
+    run_impact_with,
+};
 pub use run::{Model, ModelInfo, Progress, ProgressInfo, Silent, Summary, run, run_model};

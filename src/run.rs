@@ -185,6 +185,20 @@ pub(crate) fn load_material(name: &str) -> Result<Material, DriverError> {
     }
 }
 
+/// [`load_material`] for the case field `field`, whose name the error carries.
+pub(crate) fn load_material_for(field: &'static str, name: &str) -> Result<Material, DriverError> {
+    let found = if library::names().contains(&name) || !Path::new(name).exists() {
+        library::get(name)
+    } else {
+        library::from_file(name)
+    };
+    found.map_err(|source| DriverError::MaterialOf {
+        field,
+        name: name.into(),
+        source,
+    })
+}
+
 impl Model {
     /// Validate the case and build the body, its boundaries and initial state.
     pub fn build(case: &Case) -> Result<Model, DriverError> {
