@@ -4,15 +4,17 @@
 use std::path::Path;
 
 use anyhow::Result;
+use coldspray::DriverError;
 use coldspray::case::Case;
-use coldspray::impact_run::{ImpactResult, ImpactRun, SectionData, run_impact};
+use coldspray::checkpoint;
+use coldspray::impact_run::{ImpactResult, ImpactRun, RunOptions, SectionData, run_impact_with};
 use tracing::info;
 
 use crate::plots::{self, Section, Series};
 use crate::run_cmd::{Bar, progress_span};
 
 /// Run an impact case into `out`, then draw its plots there.
-pub fn run(case: &Case, out: &Path) -> Result<()> {
+pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()> {
     let mut model = ImpactRun::build(case)?;
     let facts = model.info()?;
     info!(
@@ -22,13 +24,49 @@ pub fn run(case: &Case, out: &Path) -> Result<()> {
         steps = facts.estimated_steps,
         "model built"
     );
+    let options = RunOptions {
+        checkpoint_every,
+        resume: None,
+    };
+    drive(model, out, options)
+}
+
+/// Continue the run of the output folder `dir` from its newest valid checkpoint.
+pub fn restart(dir: &Path, checkpoint_every: Option<f64>) -> Result<()> {
+    let (path, header, ck) = checkpoint::read_latest(dir)?;
+    info!(
+        file = %path.display(),
+        cycle = header.cycle,
+        t_ns = header.time * 1e9,
+        "restarting"
+    );
+    let (run, state, every) = checkpoint::resume(ck)?;
+    let options = RunOptions {
+        checkpoint_every: checkpoint_every.or(every),
+        resume: Some(state),
+    };
+    drive(run, dir, options)
+}
+
+fn drive(run: ImpactRun, out: &Path, options: RunOptions) -> Result<()> {
+    crate::run_cmd::catch_ctrl_c();
     let span = progress_span();
     let entered = span.enter();
     let mut bar = Bar::new(&span);
-    let result = run_impact(model, Some(out), &mut bar);
+    let result = run_impact_with(run, Some(out), &mut bar, options);
     drop(entered);
     drop(span);
-    let (result, _) = result?;
+    let (result, _) = match result {
+        Err(DriverError::Stopped { time_ns }) => {
+            println!(
+                "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
+                out.display()
+            );
+            println!("continue with: coldspray run --restart {}", out.display());
+            anyhow::bail!("stopped by Ctrl-C before the end time");
+        }
+        other => other?,
+    };
     draw(&result, out)?;
     let s = &result.summary;
     println!(

@@ -1,6 +1,7 @@
 //! `coldspray run`, `coldspray example` and `coldspray check`.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -21,6 +22,14 @@ pub struct RunArgs {
     /// Override a field of the case by its path, e.g. `--set particle.velocity_m_s=250`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Write a checkpoint into the output folder every this much simulated time (ns),
+    /// alternating between checkpoint_A.bin and checkpoint_B.bin (impact cases).
+    #[arg(long, value_name = "NS")]
+    checkpoint_every_ns: Option<f64>,
+    /// Continue the run whose output folder is DIR from its newest valid checkpoint; the
+    /// outputs are continued in DIR (the case comes from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "out", "set"])]
+    restart: Option<PathBuf>,
 }
 
 /// Arguments of `coldspray check`.
@@ -59,6 +68,22 @@ fn load(path: Option<&Path>, overrides: &[String]) -> Result<Case> {
     Ok(case)
 }
 
+/// Set by Ctrl-C: the running loop stops at the end of its step.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// On the first Ctrl-C ask the run to stop (it writes a checkpoint and its outputs); on a
+/// second one, leave at once.
+pub(crate) fn catch_ctrl_c() {
+    let installed = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+    if let Err(e) = installed {
+        tracing::warn!("Ctrl-C will not write a checkpoint: {e}");
+    }
+}
+
 /// A progress bar on the run's tracing span: simulated time, step, time step, time left.
 pub(crate) struct Bar {
     span: Span,
@@ -67,6 +92,9 @@ pub(crate) struct Bar {
 
 impl Progress for Bar {
     fn update(&mut self, p: &ProgressInfo) -> bool {
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            return false;
+        }
         let now = std::time::Instant::now();
         if now.duration_since(self.last).as_millis() >= 100 || p.time >= p.end_time {
             self.last = now;
@@ -109,12 +137,26 @@ impl Bar {
 
 /// `coldspray run`.
 pub fn run(args: RunArgs) -> Result<()> {
+    let every = match args.checkpoint_every_ns {
+        Some(t) if !(t > 0.0 && t.is_finite()) => {
+            anyhow::bail!("--checkpoint-every-ns {t}: allowed a positive number of ns")
+        }
+        t => t.map(|t| t * 1e-9),
+    };
+    if let Some(dir) = &args.restart {
+        return crate::impact_cmd::restart(dir, every);
+    }
     let case = load(args.case.as_deref(), &args.set)?;
     let out = args
         .out
         .unwrap_or_else(|| Path::new("out").join(&case.name));
     if case.target == Target::Substrate {
-        return crate::impact_cmd::run(&case, &out);
+        return crate::impact_cmd::run(&case, &out, every);
+    }
+    if every.is_some() {
+        anyhow::bail!(
+            "--checkpoint-every-ns: checkpoints are made of impact (Substrate) cases only"
+        );
     }
     if case.particle.formulation == Formulation::Eulerian {
         return euler_rod(&case, &out);
