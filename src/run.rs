@@ -203,7 +203,7 @@ impl Model {
     /// Validate the case and build the body, its boundaries and initial state.
     pub fn build(case: &Case) -> Result<Model, DriverError> {
         case.validate()?;
-        let material = load_material(&case.particle.material)?;
+        let material = load_material_for("particle.material", &case.particle.material)?;
         let p = &case.particle;
         let diameter = p.diameter_um * 1e-6;
         let h = diameter / case.mesh.cells_per_diameter as f64;
@@ -263,6 +263,15 @@ impl Model {
         }
         let wall = RigidWall::new([0.0; 3], [0.0, 0.0, 1.0]).map_err(DriverError::Setup)?;
         solid.set_rigid_wall(Some(wall));
+        let dt = case.solver.cfl * solid.compute_forces().map_err(DriverError::Setup)?.dt;
+        if case.end_time_ns * 1e-9 < dt {
+            return Err(crate::case::CaseError::OutOfRange {
+                field: "end_time_ns".into(),
+                value: case.end_time_ns.to_string(),
+                allowed: format!("at least one time step of this model, {:.4} ns", dt * 1e9),
+            }
+            .into());
+        }
         let zmin = mesh
             .nodes
             .iter()

@@ -321,6 +321,22 @@ fn bad_cases_name_the_field_the_value_and_what_is_allowed() {
         &base.replace("cfl: 0.6,", "cfl: 0.6, min_dt_fraction: 1.5,"),
         &["solver.min_dt_fraction = 1.5", "(0, 1)"],
     );
+    // The rod on a wall too.
+    let rod = coldspray::Model::build(
+        &Case::from_ron(
+            &example("taylor")
+                .unwrap()
+                .replace("end_time_ns: 80000.0", "end_time_ns: 0.001")
+                .replace("interval_ns: 2000.0", "interval_ns: 0.001"),
+            "t.ron",
+        )
+        .unwrap(),
+    );
+    let msg = rod.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(
+        msg.contains("end_time_ns = 0.001") && msg.contains("at least one time step"),
+        "{msg}"
+    );
     // Parse errors carry the line and column.
     check(
         &base.replace("diameter_um: 20.0", "diameter_um: twenty"),
@@ -529,7 +545,7 @@ fn damaged_case_files_never_panic_and_give_one_clear_error() {
 /// internal energy and the energy balance error below 1 %; also measures a checkpoint.
 ///
 /// Takes about a minute and a half on two cores (the default case). Run it with
-/// `cargo test --release --test reliability -- --ignored --nocapture default_case`.
+/// `cargo test --test reliability -- --ignored --nocapture default_case`.
 #[test]
 #[ignore = "the default case takes about a minute and a half"]
 fn default_case_energy_balance_and_hourglass() {
