@@ -289,6 +289,28 @@ fn write_durable(path: &Path, bytes: &[u8]) -> Result<(), DriverError> {
     result.map_err(io)
 }
 
+/// Remove the temporaries of checkpoint writes that a killed run left in `dir`
+/// (`checkpoint_A.bin.tmp<pid>`); returns how many were removed.
+pub fn remove_stale_temporaries(dir: &Path) -> usize {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
+    let own = format!(".tmp{}", std::process::id());
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let stale = FILES.iter().any(|f| {
+            name.strip_prefix(f)
+                .and_then(|rest| rest.strip_prefix(".tmp"))
+                .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        }) && !name.ends_with(&own);
+        if stale && fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
 /// Rebuild the run of a checkpoint from its case and pour the snapshot in; returns the run,
 /// the loop state to continue from and the checkpoint interval it was written with.
 pub fn resume(ck: Checkpoint) -> Result<(ImpactRun, LoopState, Option<f64>), DriverError> {
@@ -309,6 +331,25 @@ mod tests {
         assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
         assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn only_stale_checkpoint_temporaries_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let own = format!("checkpoint_B.bin.tmp{}", std::process::id());
+        for name in [
+            "checkpoint_A.bin.tmp1",
+            "checkpoint_A.bin",
+            "notes.tmp1",
+            own.as_str(),
+        ] {
+            fs::write(dir.path().join(name), b"x").unwrap();
+        }
+        assert_eq!(remove_stale_temporaries(dir.path()), 1);
+        assert!(!dir.path().join("checkpoint_A.bin.tmp1").exists());
+        for kept in ["checkpoint_A.bin", "notes.tmp1", own.as_str()] {
+            assert!(dir.path().join(kept).exists(), "{kept}");
+        }
     }
 
     #[test]

@@ -716,6 +716,9 @@ pub fn run_impact_with(
         Some(s) => s,
         None => LoopState::start(&run),
     };
+    if let Some(dir) = out {
+        crate::checkpoint::remove_stale_temporaries(dir);
+    }
     let every = options.checkpoint_every.filter(|e| *e > 0.0);
     let mut next_checkpoint = every.map_or(f64::INFINITY, |e| {
         ((run.model.time() / e).floor() + 1.0) * e

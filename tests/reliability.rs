@@ -103,7 +103,15 @@ fn a_restarted_run_ends_bit_for_bit_as_an_uninterrupted_one() {
         checkpoint_every: every,
         resume: Some(st),
     };
-    let (c, c_run) = run_impact_with(run, None, &mut Silent, options).unwrap();
+    // On one thread this time: the solvers do not depend on the thread count.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (c, c_run) = pool.install(|| run_impact_with(run, None, &mut Silent, options).unwrap());
+    assert_eq!(c.summary.threads, 1);
+    let mut c = c;
+    c.summary.threads = a.summary.threads;
     assert_eq!(physics(a.summary), physics(c.summary));
     assert_eq!(state_bytes(&a_run), state_bytes(&c_run));
 }
