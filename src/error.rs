@@ -65,14 +65,16 @@ pub enum DriverError {
     #[error("substrate: {0}")]
     Substrate(#[from] coldspray_euler::EulerError),
     /// The material of one field could not be found or read.
-    #[error("{field} = {name:?}: {source}")]
+    #[error("{field} = {name:?}: {reason}{hint}")]
     MaterialOf {
         /// The case field (`substrate.material`).
         field: &'static str,
         /// The name or path given.
         name: String,
         /// Why it could not be loaded.
-        source: coldspray_material::MaterialError,
+        reason: Box<coldspray_material::MaterialError>,
+        /// More to say (a path that does not exist), or empty.
+        hint: &'static str,
     },
     /// A run-time guard stopped the run (the last state was written for inspection).
     #[error("step {cycle} at t = {time_ns:.3} ns: {cause}")]

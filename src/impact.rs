@@ -380,7 +380,8 @@ impl ImpactModel {
     }
 
     /// Pour a snapshot into a model built from the same case; a snapshot of another mesh
-    /// or grid is refused with the array that does not fit.
+    /// or grid is refused with the array that does not fit (the model may then be partly
+    /// restored: build it anew).
     pub fn restore(&mut self, s: ImpactSnapshot) -> Result<(), ImpactError> {
         self.solid.restore(s.solid)?;
         self.substrate.restore(s.substrate)?;

@@ -187,15 +187,21 @@ pub(crate) fn load_material(name: &str) -> Result<Material, DriverError> {
 
 /// [`load_material`] for the case field `field`, whose name the error carries.
 pub(crate) fn load_material_for(field: &'static str, name: &str) -> Result<Material, DriverError> {
-    let found = if library::names().contains(&name) || !Path::new(name).exists() {
+    let missing = !library::names().contains(&name) && !Path::new(name).exists();
+    let found = if missing || library::names().contains(&name) {
         library::get(name)
     } else {
         library::from_file(name)
     };
-    found.map_err(|source| DriverError::MaterialOf {
+    found.map_err(|reason| DriverError::MaterialOf {
         field,
         name: name.into(),
-        source,
+        reason: Box::new(reason),
+        hint: if missing {
+            "; nor is there a material file of that name"
+        } else {
+            ""
+        },
     })
 }
 

@@ -323,7 +323,12 @@ fn bad_cases_name_the_field_the_value_and_what_is_allowed() {
     );
     check(
         &base.replace("material: \"peek\"", "material: \"no/such/file.ron\""),
-        &["substrate.material", "no/such/file.ron", "unknown material"],
+        &[
+            "substrate.material",
+            "no/such/file.ron",
+            "unknown material",
+            "nor is there a material file",
+        ],
     );
     check(
         &base.replace("cfl: 0.6,", "cfl: 0.6, min_dt_fraction: 1.5,"),
