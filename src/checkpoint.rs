@@ -1,8 +1,8 @@
 //! Checkpoints of an impact run, and the restart from one.
 //!
 //! A checkpoint holds the case (as RON text), the model's snapshot
-//! ([`crate::impact::ImpactSnapshot`]) and the time loop's accumulators
-//! ([`crate::impact_run::LoopState`]). The model is rebuilt from the case and the snapshot
+//! ([`crate::impact::ImpactSnapshot`] of an impact, [`SolidState`] of a rod on a wall) and
+//! the time loop's accumulators ([`crate::impact_run::LoopState`], [`RodLoopState`]). The model is rebuilt from the case and the snapshot
 //! poured in, so that the run goes on bit for bit as if it had never stopped (with the same
 //! thread count or not: the solvers do not depend on it).
 //!
@@ -35,6 +35,8 @@ use crate::case::Case;
 use crate::error::DriverError;
 use crate::impact::ImpactSnapshot;
 use crate::impact_run::{ImpactRun, LoopState};
+use crate::run::{Model, RodLoopState};
+use coldspray_lagrange::SolidState;
 
 /// First bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"CSPRAYCK";
@@ -50,12 +52,37 @@ pub const FILES: [&str; 2] = ["checkpoint_A.bin", "checkpoint_B.bin"];
 pub struct Checkpoint {
     /// The case, as RON text.
     pub case_ron: String,
-    /// The model's evolving state.
-    pub model: ImpactSnapshot,
-    /// The time loop's accumulators.
-    pub loop_state: LoopState,
+    /// The model's evolving state and the loop's accumulators.
+    pub state: RunState,
     /// Checkpoint interval of the run that wrote it (s), reused on restart.
     pub checkpoint_every: Option<f64>,
+}
+
+/// The evolving state of a run of either kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RunState {
+    /// The coupled impact on the substrate.
+    Impact {
+        /// The model's snapshot.
+        model: Box<ImpactSnapshot>,
+        /// The time loop's accumulators.
+        loop_state: LoopState,
+    },
+    /// A Lagrangian body on a rigid wall (the Taylor rod).
+    Rod {
+        /// The body's snapshot.
+        solid: Box<SolidState>,
+        /// The time loop's accumulators.
+        loop_state: RodLoopState,
+    },
+}
+
+/// A run rebuilt from a checkpoint, ready to continue.
+pub enum Resumed {
+    /// An impact and its loop state.
+    Impact(Box<ImpactRun>, LoopState),
+    /// A rod on a wall and its loop state.
+    Rod(Box<Model>, RodLoopState),
 }
 
 /// The fixed part of a checkpoint file.
@@ -102,12 +129,37 @@ pub fn encode(
     let (cycle, time) = (model.cycle, model.time);
     let ck = Checkpoint {
         case_ron: run.case.to_ron(),
-        model,
-        loop_state: st.clone(),
+        state: RunState::Impact {
+            model: Box::new(model),
+            loop_state: st.clone(),
+        },
         checkpoint_every,
     };
+    encode_checkpoint(&ck, cycle, time)
+}
+
+/// The bytes of a checkpoint of a rod on a wall.
+pub fn encode_rod(
+    model: &Model,
+    st: &RodLoopState,
+    checkpoint_every: Option<f64>,
+) -> Result<Vec<u8>, DriverError> {
+    let solid = model.solid.state();
+    let (cycle, time) = (solid.cycle, solid.time);
+    let ck = Checkpoint {
+        case_ron: model.case.to_ron(),
+        state: RunState::Rod {
+            solid: Box::new(solid),
+            loop_state: st.clone(),
+        },
+        checkpoint_every,
+    };
+    encode_checkpoint(&ck, cycle, time)
+}
+
+fn encode_checkpoint(ck: &Checkpoint, cycle: u64, time: f64) -> Result<Vec<u8>, DriverError> {
     let payload =
-        postcard::to_stdvec(&ck).map_err(|e| err(Path::new("checkpoint"), e.to_string()))?;
+        postcard::to_stdvec(ck).map_err(|e| err(Path::new("checkpoint"), e.to_string()))?;
     let version = env!("CARGO_PKG_VERSION").as_bytes();
     let mut out = Vec::with_capacity(payload.len() + 64);
     out.extend_from_slice(MAGIC);
@@ -247,8 +299,21 @@ pub fn save(
     st: &LoopState,
     checkpoint_every: Option<f64>,
 ) -> Result<PathBuf, DriverError> {
+    save_bytes(dir, encode(run, st, checkpoint_every)?)
+}
+
+/// [`save`] for a rod on a wall.
+pub fn save_rod(
+    dir: &Path,
+    model: &Model,
+    st: &RodLoopState,
+    checkpoint_every: Option<f64>,
+) -> Result<PathBuf, DriverError> {
+    save_bytes(dir, encode_rod(model, st, checkpoint_every)?)
+}
+
+fn save_bytes(dir: &Path, bytes: Vec<u8>) -> Result<PathBuf, DriverError> {
     let started = Instant::now();
-    let bytes = encode(run, st, checkpoint_every)?;
     let path = next_slot(dir);
     write_durable(&path, &bytes)?;
     tracing::debug!(
@@ -311,15 +376,36 @@ pub fn remove_stale_temporaries(dir: &Path) -> usize {
     removed
 }
 
-/// Rebuild the run of a checkpoint from its case and pour the snapshot in; returns the run,
-/// the loop state to continue from and the checkpoint interval it was written with.
-pub fn resume(ck: Checkpoint) -> Result<(ImpactRun, LoopState, Option<f64>), DriverError> {
+/// Rebuild the run of a checkpoint from its case and pour the snapshot in; returns the run
+/// with the loop state to continue from, and the checkpoint interval it was written with.
+pub fn resume(ck: Checkpoint) -> Result<(Resumed, Option<f64>), DriverError> {
     let case = Case::from_ron(&ck.case_ron, "checkpoint case")?;
-    let mut run = ImpactRun::build(&case)?;
-    run.model
-        .restore(ck.model)
-        .map_err(DriverError::ImpactSetup)?;
-    Ok((run, ck.loop_state, ck.checkpoint_every))
+    let resumed = match ck.state {
+        RunState::Impact { model, loop_state } => {
+            let mut run = ImpactRun::build(&case)?;
+            run.model
+                .restore(*model)
+                .map_err(DriverError::ImpactSetup)?;
+            Resumed::Impact(Box::new(run), loop_state)
+        }
+        RunState::Rod { solid, loop_state } => {
+            let mut model = Model::build(&case)?;
+            model.solid.restore(*solid).map_err(DriverError::Setup)?;
+            Resumed::Rod(Box::new(model), loop_state)
+        }
+    };
+    Ok((resumed, ck.checkpoint_every))
+}
+
+/// [`resume`] of an impact checkpoint.
+pub fn resume_impact(ck: Checkpoint) -> Result<(ImpactRun, LoopState, Option<f64>), DriverError> {
+    match resume(ck)? {
+        (Resumed::Impact(run, st), every) => Ok((*run, st, every)),
+        (Resumed::Rod(..), _) => Err(err(
+            Path::new("checkpoint"),
+            "holds a rod on a wall, not an impact",
+        )),
+    }
 }
 
 #[cfg(test)]

@@ -467,27 +467,65 @@ pub fn run(
     run_model(model, out, progress).map(|(s, _)| s)
 }
 
+/// What the rod's time loop has gathered so far; saved in a checkpoint beside the body.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct RodLoopState {
+    /// History rows so far.
+    pub history: Vec<HistoryRow>,
+    /// ParaView frames so far.
+    pub pvd: Vec<PvdEntry>,
+    /// Time of the next output (s).
+    pub next_output: f64,
+    /// Largest energy error so far (–).
+    pub max_error: f64,
+    /// Length of the body at the start (m).
+    pub initial_length: f64,
+    /// Wall-clock time of the loop before this segment of the run (s).
+    pub wall_s: f64,
+}
+
 /// Run a built model to the case's end time; returns the summary and the final model.
 pub fn run_model(
+    model: Model,
+    out: Option<&Path>,
+    progress: &mut dyn Progress,
+) -> Result<(Summary, Model), DriverError> {
+    run_model_with(model, out, progress, None, None)
+}
+
+/// [`run_model`] with a checkpoint into `out` every `checkpoint_every` of simulated time (s)
+/// and on a stop by the caller, continuing from `resume` when given (the body restored from
+/// the same checkpoint).
+pub fn run_model_with(
     mut model: Model,
     out: Option<&Path>,
     progress: &mut dyn Progress,
+    checkpoint_every: Option<f64>,
+    resume: Option<RodLoopState>,
 ) -> Result<(Summary, Model), DriverError> {
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|source| DriverError::Io {
             path: dir.to_path_buf(),
             source,
         })?;
+        crate::checkpoint::remove_stale_temporaries(dir);
     }
     let end = model.case.end_time_ns * 1e-9;
     let interval = model.case.output.interval_ns * 1e-9;
     let cfl = model.case.solver.cfl;
     let paraview = model.case.output.paraview;
-    let initial_length = model.measures().length;
-    let mut history = Vec::new();
-    let mut pvd = Vec::new();
-    let mut next_output = 0.0;
-    let mut max_error: f64 = 0.0;
+    let mut st = resume.unwrap_or_else(|| RodLoopState {
+        history: Vec::new(),
+        pvd: Vec::new(),
+        next_output: 0.0,
+        max_error: 0.0,
+        initial_length: model.measures().length,
+        wall_s: 0.0,
+    });
+    let every = checkpoint_every.filter(|e| *e > 0.0);
+    let mut next_checkpoint = every.map_or(f64::INFINITY, |e| {
+        ((model.solid.time() / e).floor() + 1.0) * e
+    });
     let started = Instant::now();
     let step_error = |m: &Model, source| DriverError::Step {
         cycle: m.solid.cycle(),
@@ -495,25 +533,41 @@ pub fn run_model(
         source,
     };
     loop {
+        // Between steps, before the force pass: where a checkpoint is taken.
+        if let (Some(dir), Some(e)) = (out, every) {
+            let t = model.solid.time();
+            if t >= next_checkpoint && t < end * (1.0 - 1e-12) {
+                let mut saved = st.clone();
+                saved.wall_s += started.elapsed().as_secs_f64();
+                crate::checkpoint::save_rod(dir, &model, &saved, every)?;
+                while next_checkpoint <= t {
+                    next_checkpoint += e;
+                }
+            }
+        }
         let est = match model.solid.compute_forces() {
             Ok(e) => e,
             Err(e) => return Err(step_error(&model, e)),
         };
         let energies = model.solid.energies();
-        max_error = max_error.max(energies.error);
+        st.max_error = st.max_error.max(energies.error);
         let t = model.solid.time();
         let remaining = end - t;
         let finished = remaining <= 1e-9 * est.dt;
-        if t >= next_output || finished {
-            history.push(model.history_row(&energies));
+        if t >= st.next_output || finished {
+            st.history.push(model.history_row(&energies));
             if let Some(dir) = out {
                 if paraview {
-                    model.write_frame(dir, pvd.len(), &mut pvd)?;
+                    let index = st.pvd.len();
+                    model.write_frame(dir, index, &mut st.pvd)?;
                 }
-                write_atomic(&dir.join("history.csv"), history_csv(&history).as_bytes())?;
+                write_atomic(
+                    &dir.join("history.csv"),
+                    history_csv(&st.history).as_bytes(),
+                )?;
             }
-            while next_output <= t {
-                next_output += interval;
+            while st.next_output <= t {
+                st.next_output += interval;
             }
         }
         if finished {
@@ -530,12 +584,19 @@ pub fn run_model(
             dt,
         };
         if !progress.update(&info) {
+            if let Some(dir) = out {
+                let mut saved = st.clone();
+                saved.wall_s += started.elapsed().as_secs_f64();
+                crate::checkpoint::save_rod(dir, &model, &saved, every)?;
+            }
             return Err(DriverError::Stopped {
                 time_ns: info.time * 1e9,
             });
         }
     }
-    let wall_s = started.elapsed().as_secs_f64();
+    let max_error = st.max_error;
+    let initial_length = st.initial_length;
+    let wall_s = st.wall_s + started.elapsed().as_secs_f64();
     let energies = model.solid.energies();
     let m = model.measures();
     let cycles = model.solid.cycle();

@@ -7,7 +7,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use coldspray::case::{Case, example, example_names};
 use coldspray::checkpoint;
 use coldspray::impact_run::{ImpactRun, ImpactSummary, RunOptions, run_impact, run_impact_with};
-use coldspray::{DriverError, Guard, Progress, ProgressInfo, RunStatus, Silent};
+use coldspray::run::run_model_with;
+use coldspray::{DriverError, Guard, Model, Progress, ProgressInfo, RunStatus, Silent};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
@@ -73,7 +74,7 @@ fn a_restarted_run_ends_bit_for_bit_as_an_uninterrupted_one() {
 
     let (_, header, ck) = checkpoint::read_latest(&b_dir).unwrap();
     assert!(header.time >= 10e-9, "the stop wrote the newest checkpoint");
-    let (run, st, every) = checkpoint::resume(ck).unwrap();
+    let (run, st, every) = checkpoint::resume_impact(ck).unwrap();
     assert_eq!(every, Some(3e-9));
     let options = RunOptions {
         checkpoint_every: every,
@@ -98,7 +99,7 @@ fn a_restarted_run_ends_bit_for_bit_as_an_uninterrupted_one() {
     let (older, h2, ck) = checkpoint::read_latest(&b_dir).unwrap();
     assert_ne!(older, newest);
     assert!(h2.time < checkpoint::read(&newest).map_or(f64::INFINITY, |(h, _)| h.time));
-    let (run, st, every) = checkpoint::resume(ck).unwrap();
+    let (run, st, every) = checkpoint::resume_impact(ck).unwrap();
     let options = RunOptions {
         checkpoint_every: every,
         resume: Some(st),
@@ -114,6 +115,45 @@ fn a_restarted_run_ends_bit_for_bit_as_an_uninterrupted_one() {
     c.summary.threads = a.summary.threads;
     assert_eq!(physics(a.summary), physics(c.summary));
     assert_eq!(state_bytes(&a_run), state_bytes(&c_run));
+}
+
+#[test]
+fn a_restarted_rod_on_a_wall_ends_bit_for_bit_as_an_uninterrupted_one() {
+    let mut case = Case::taylor();
+    case.mesh.cells_per_diameter = 4;
+    case.end_time_ns = 12_000.0;
+    case.output.interval_ns = 1_000.0;
+    case.output.paraview = false;
+    let dir = tempfile::tempdir().unwrap();
+    let (a, a_model) =
+        coldspray::run_model(Model::build(&case).unwrap(), None, &mut Silent).unwrap();
+    let stopped = run_model_with(
+        Model::build(&case).unwrap(),
+        Some(dir.path()),
+        &mut StopAt(5e-6),
+        Some(2e-6),
+        None,
+    );
+    assert!(matches!(stopped, Err(DriverError::Stopped { .. })));
+    let (_, h, ck) = checkpoint::read_latest(dir.path()).unwrap();
+    assert!(h.time >= 5e-6);
+    let (resumed, every) = checkpoint::resume(ck).unwrap();
+    let checkpoint::Resumed::Rod(model, st) = resumed else {
+        panic!("a rod checkpoint")
+    };
+    let (mut b, b_model) =
+        run_model_with(*model, Some(dir.path()), &mut Silent, every, Some(st)).unwrap();
+    b.wall_s = a.wall_s;
+    b.element_cycles_per_s = a.element_cycles_per_s;
+    assert_eq!(a, b);
+    assert_eq!(
+        postcard::to_stdvec(&a_model.solid.state()).unwrap(),
+        postcard::to_stdvec(&b_model.solid.state()).unwrap()
+    );
+    // An impact restart of a rod checkpoint is refused by name.
+    let (_, _, ck) = checkpoint::read_latest(dir.path()).unwrap();
+    let e = checkpoint::resume_impact(ck).err().unwrap().to_string();
+    assert!(e.contains("rod"), "{e}");
 }
 
 #[test]
@@ -142,7 +182,10 @@ fn damaged_and_foreign_checkpoints_are_refused_clearly() {
     let mut other = tiny(4.0);
     other.mesh.cells_per_diameter = 5;
     let mut run5 = ImpactRun::build(&other).unwrap();
-    let e = run5.model.restore(ck.model).unwrap_err().to_string();
+    let checkpoint::RunState::Impact { model, .. } = ck.state else {
+        panic!("an impact checkpoint")
+    };
+    let e = run5.model.restore(*model).unwrap_err().to_string();
     assert!(e.contains("snapshot") && e.contains("entries"), "{e}");
 }
 

@@ -40,7 +40,17 @@ pub fn restart(dir: &Path, checkpoint_every: Option<f64>) -> Result<()> {
         t_ns = header.time * 1e9,
         "restarting"
     );
-    let (run, state, every) = checkpoint::resume(ck)?;
+    let (run, state, every) = match checkpoint::resume(ck)? {
+        (checkpoint::Resumed::Impact(run, state), every) => (*run, state, every),
+        (checkpoint::Resumed::Rod(model, state), every) => {
+            return crate::run_cmd::continue_rod(
+                *model,
+                dir,
+                checkpoint_every.or(every),
+                Some(state),
+            );
+        }
+    };
     let options = RunOptions {
         checkpoint_every: checkpoint_every.or(every),
         resume: Some(state),

@@ -6,7 +6,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Context, Result};
 use clap::Args;
 use coldspray::case::{self, Case, Formulation, Target};
-use coldspray::{Model, Progress, ProgressInfo, run_model};
+use coldspray::run::{RodLoopState, run_model_with};
+use coldspray::{Model, Progress, ProgressInfo};
 use indicatif::ProgressStyle;
 use tracing::{Span, info, info_span};
 use tracing_indicatif::span_ext::IndicatifSpanExt;
@@ -153,12 +154,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     if case.target == Target::Substrate {
         return crate::impact_cmd::run(&case, &out, every);
     }
-    if every.is_some() {
-        anyhow::bail!(
-            "--checkpoint-every-ns: checkpoints are made of impact (Substrate) cases only"
-        );
-    }
     if case.particle.formulation == Formulation::Eulerian {
+        if every.is_some() {
+            anyhow::bail!(
+                "--checkpoint-every-ns: checkpoints are made of impacts and Lagrangian bodies only"
+            );
+        }
         return euler_rod(&case, &out);
     }
     let model = Model::build(&case)?;
@@ -170,13 +171,34 @@ pub fn run(args: RunArgs) -> Result<()> {
         steps = facts.estimated_steps,
         "model built"
     );
+    continue_rod(model, &out, every, None)
+}
+
+/// Run (or continue, from `resume`) a body on a rigid wall into `out`.
+pub(crate) fn continue_rod(
+    model: Model,
+    out: &Path,
+    every: Option<f64>,
+    resume: Option<RodLoopState>,
+) -> Result<()> {
+    catch_ctrl_c();
     let span = progress_span();
     let entered = span.enter();
     let mut bar = Bar::new(&span);
-    let result = run_model(model, Some(&out), &mut bar);
+    let result = run_model_with(model, Some(out), &mut bar, every, resume);
     drop(entered);
     drop(span);
-    let (summary, _) = result?;
+    let (summary, _) = match result {
+        Err(coldspray::DriverError::Stopped { time_ns }) => {
+            println!(
+                "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
+                out.display()
+            );
+            println!("continue with: coldspray run --restart {}", out.display());
+            anyhow::bail!("stopped by Ctrl-C before the end time");
+        }
+        other => other?,
+    };
     println!(
         "{}: {} elements, {} steps in {:.1} s ({:.2e} element-cycles/s on {} threads)",
         summary.case,
