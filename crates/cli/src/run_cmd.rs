@@ -1,11 +1,13 @@
 //! `coldspray run`, `coldspray example` and `coldspray check`.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 use clap::Args;
 use coldspray::case::{self, Case, Formulation, Target};
-use coldspray::{Model, Progress, ProgressInfo, run_model};
+use coldspray::run::{RodLoopState, run_model_with};
+use coldspray::{Model, Progress, ProgressInfo};
 use indicatif::ProgressStyle;
 use tracing::{Span, info, info_span};
 use tracing_indicatif::span_ext::IndicatifSpanExt;
@@ -21,6 +23,14 @@ pub struct RunArgs {
     /// Override a field of the case by its path, e.g. `--set particle.velocity_m_s=250`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Write a checkpoint into the output folder every this much simulated time (ns),
+    /// alternating between checkpoint_A.bin and checkpoint_B.bin (impact cases).
+    #[arg(long, value_name = "NS")]
+    checkpoint_every_ns: Option<f64>,
+    /// Continue the run whose output folder is DIR from its newest valid checkpoint; the
+    /// outputs are continued in DIR (the case comes from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "out", "set"])]
+    restart: Option<PathBuf>,
 }
 
 /// Arguments of `coldspray check`.
@@ -59,6 +69,22 @@ fn load(path: Option<&Path>, overrides: &[String]) -> Result<Case> {
     Ok(case)
 }
 
+/// Set by Ctrl-C: the running loop stops at the end of its step.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// On the first Ctrl-C ask the run to stop (it writes a checkpoint and its outputs); on a
+/// second one, leave at once.
+pub(crate) fn catch_ctrl_c() {
+    let installed = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+    if let Err(e) = installed {
+        tracing::warn!("Ctrl-C will not write a checkpoint: {e}");
+    }
+}
+
 /// A progress bar on the run's tracing span: simulated time, step, time step, time left.
 pub(crate) struct Bar {
     span: Span,
@@ -67,6 +93,9 @@ pub(crate) struct Bar {
 
 impl Progress for Bar {
     fn update(&mut self, p: &ProgressInfo) -> bool {
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            return false;
+        }
         let now = std::time::Instant::now();
         if now.duration_since(self.last).as_millis() >= 100 || p.time >= p.end_time {
             self.last = now;
@@ -109,14 +138,28 @@ impl Bar {
 
 /// `coldspray run`.
 pub fn run(args: RunArgs) -> Result<()> {
+    let every = match args.checkpoint_every_ns {
+        Some(t) if !(t > 0.0 && t.is_finite()) => {
+            anyhow::bail!("--checkpoint-every-ns {t}: allowed a positive number of ns")
+        }
+        t => t.map(|t| t * 1e-9),
+    };
+    if let Some(dir) = &args.restart {
+        return crate::impact_cmd::restart(dir, every);
+    }
     let case = load(args.case.as_deref(), &args.set)?;
     let out = args
         .out
         .unwrap_or_else(|| Path::new("out").join(&case.name));
     if case.target == Target::Substrate {
-        return crate::impact_cmd::run(&case, &out);
+        return crate::impact_cmd::run(&case, &out, every);
     }
     if case.particle.formulation == Formulation::Eulerian {
+        if every.is_some() {
+            anyhow::bail!(
+                "--checkpoint-every-ns: checkpoints are made of impacts and Lagrangian bodies only"
+            );
+        }
         return euler_rod(&case, &out);
     }
     let model = Model::build(&case)?;
@@ -128,13 +171,34 @@ pub fn run(args: RunArgs) -> Result<()> {
         steps = facts.estimated_steps,
         "model built"
     );
+    continue_rod(model, &out, every, None)
+}
+
+/// Run (or continue, from `resume`) a body on a rigid wall into `out`.
+pub(crate) fn continue_rod(
+    model: Model,
+    out: &Path,
+    every: Option<f64>,
+    resume: Option<RodLoopState>,
+) -> Result<()> {
+    catch_ctrl_c();
     let span = progress_span();
     let entered = span.enter();
     let mut bar = Bar::new(&span);
-    let result = run_model(model, Some(&out), &mut bar);
+    let result = run_model_with(model, Some(out), &mut bar, every, resume);
     drop(entered);
     drop(span);
-    let (summary, _) = result?;
+    let (summary, _) = match result {
+        Err(coldspray::DriverError::Stopped { time_ns }) => {
+            println!(
+                "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
+                out.display()
+            );
+            println!("continue with: coldspray run --restart {}", out.display());
+            anyhow::bail!("stopped by Ctrl-C before the end time");
+        }
+        other => other?,
+    };
     println!(
         "{}: {} elements, {} steps in {:.1} s ({:.2e} element-cycles/s on {} threads)",
         summary.case,
