@@ -285,10 +285,24 @@ pub struct Output {
     /// Write ParaView files (`.vtu` per output time and a `.pvd`).
     #[serde(default = "yes")]
     pub paraview: bool,
+    /// Times at which a mid-plane section is recorded (ns): the first step at or after each
+    /// (default none; each in [0, end_time_ns]).
+    #[serde(default)]
+    pub section_times_ns: Vec<f64>,
 }
 
 fn yes() -> bool {
     true
+}
+
+impl Output {
+    /// `section_times_ns` in increasing order, each once: the order of the recorded sections.
+    pub fn sorted_section_times(&self) -> Vec<f64> {
+        let mut t = self.section_times_ns.clone();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
+    }
 }
 
 /// A whole case.
@@ -355,6 +369,7 @@ impl Case {
             output: Output {
                 interval_ns: 2_000.0,
                 paraview: true,
+                section_times_ns: Vec::new(),
             },
             substrate: Substrate::default(),
             contact: Contact::default(),
@@ -530,6 +545,14 @@ impl Case {
             i > 0.0 && i <= self.end_time_ns && self.end_time_ns / i <= 1e5,
             "(0, end_time_ns], at most 1e5 intervals",
         )?;
+        for &t in &self.output.section_times_ns {
+            range(
+                "output.section_times_ns",
+                t,
+                (0.0..=self.end_time_ns).contains(&t),
+                "times in [0, end_time_ns] ns",
+            )?;
+        }
         Ok(())
     }
 
@@ -816,6 +839,23 @@ mod tests {
                 .to_string()
                 .contains("mesh.cells_per_diameter")
         );
+    }
+
+    #[test]
+    fn section_times_default_to_none_and_are_checked_against_the_end_time() {
+        let c = Case::default();
+        assert!(c.output.section_times_ns.is_empty());
+        let mut c = Case::default();
+        c.set("output.section_times_ns=[0, 50, 300]").unwrap();
+        assert_eq!(c.output.section_times_ns, vec![0.0, 50.0, 300.0]);
+        c.validate().unwrap();
+        assert_eq!(Case::from_ron(&c.to_ron(), "x").unwrap(), c);
+        for bad in ["[301]", "[-1]"] {
+            let mut c = Case::default();
+            c.set(&format!("output.section_times_ns={bad}")).unwrap();
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.contains("output.section_times_ns"), "{e}");
+        }
     }
 
     #[test]

@@ -541,7 +541,7 @@ impl ImpactRun {
     }
 }
 
-/// The result of an impact run: its summary, its history and the final section.
+/// The result of an impact run: its summary, its history and the sections.
 pub struct ImpactResult {
     /// `summary.json`.
     pub summary: ImpactSummary,
@@ -549,6 +549,9 @@ pub struct ImpactResult {
     pub history: Vec<ImpactRow>,
     /// Mid-plane section at the end.
     pub section: SectionData,
+    /// Mid-plane sections at `output.section_times_ns` (in increasing time, duplicates
+    /// once), each taken at the first step at or after its time.
+    pub sections: Vec<SectionData>,
 }
 
 fn csv_text(rows: &[ImpactRow]) -> Result<String, DriverError> {
@@ -592,9 +595,16 @@ pub fn run_impact(
     let mut tmax_particle = f64::NEG_INFINITY;
     let mut max_leak: f64 = 0.0;
     let mut dt = 0.0;
+    let section_times = run.case.output.sorted_section_times();
+    let mut sections = Vec::with_capacity(section_times.len());
     let started = Instant::now();
     loop {
         let t = run.model.time();
+        while sections.len() < section_times.len()
+            && t >= section_times[sections.len()] * 1e-9 * (1.0 - 1e-12)
+        {
+            sections.push(run.section()?);
+        }
         let pen = run.model.particle_penetration();
         if pen > max_pen {
             max_pen = pen;
@@ -710,6 +720,7 @@ pub fn run_impact(
             summary,
             history,
             section,
+            sections,
         },
         run,
     ))
