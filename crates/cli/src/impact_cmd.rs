@@ -3,9 +3,10 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use coldspray::case::Case;
 use coldspray::impact_run::{ImpactResult, ImpactRun, SectionData, run_impact};
+use coldspray::output::write_atomic;
 use tracing::info;
 
 use crate::plots::{self, Section, Series};
@@ -14,6 +15,8 @@ use crate::run_cmd::{Bar, progress_span};
 /// Run an impact case into `out`, then draw its plots there.
 pub fn run(case: &Case, out: &Path) -> Result<()> {
     let mut model = ImpactRun::build(case)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("case.ron"), case.to_ron().as_bytes())?;
     let facts = model.info()?;
     info!(
         cells = facts.cells,
@@ -29,7 +32,7 @@ pub fn run(case: &Case, out: &Path) -> Result<()> {
     drop(entered);
     drop(span);
     let (result, _) = result?;
-    draw(&result, out)?;
+    draw(&result, case, out)?;
     let s = &result.summary;
     println!(
         "{}: {} cells + {} elements, {} steps in {:.1} s ({:.2e} cell-cycles/s on {} threads)",
@@ -52,8 +55,9 @@ pub fn run(case: &Case, out: &Path) -> Result<()> {
 }
 
 /// The pictures of an impact run: crater depth and penetration against time, and the
-/// mid-plane section (volume fraction, plastic strain, temperature) at the end.
-pub fn draw(result: &ImpactResult, out: &Path) -> Result<()> {
+/// mid-plane section (volume fraction, plastic strain, temperature) at the end and at each
+/// of `output.section_times_ns` (`section_<field>_<time>ns.png`).
+pub fn draw(result: &ImpactResult, case: &Case, out: &Path) -> Result<()> {
     let crater: Vec<(f64, f64)> = result
         .history
         .iter()
@@ -84,35 +88,69 @@ pub fn draw(result: &ImpactResult, out: &Path) -> Result<()> {
         ],
         plots::DEFAULT_SIZE,
     )?;
-    section_plots(&result.section, out, result.summary.velocity_m_s)
+    let velocity = result.summary.velocity_m_s;
+    // A model cut at x = 0 is drawn with its mirror image, as the paper's pictures.
+    let mirror = case.mesh.symmetry.has_x0();
+    section_plots(&result.section, out, velocity, mirror, None)?;
+    // Named by the time asked for; the title gives the time of the step taken.
+    for (s, asked) in result
+        .sections
+        .iter()
+        .zip(case.output.sorted_section_times())
+    {
+        section_plots(s, out, velocity, mirror, Some(&time_tag(asked)))?;
+    }
+    Ok(())
 }
 
-fn section_plots(section: &SectionData, out: &Path, velocity: f64) -> Result<()> {
-    let time = format!("t = {:.0} ns, Vp = {velocity:.0} m/s", section.time_ns);
+/// A section's time for a file name: ns with at most two decimals, trailing zeros dropped
+/// (`20`, `12.5`).
+fn time_tag(time_ns: f64) -> String {
+    let s = format!("{time_ns:.2}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The three section pictures; `tag` (a time) makes `section_<field>_<tag>ns.png` with the
+/// time in the title, else `section_<field>.png` (the end).
+fn section_plots(
+    section: &SectionData,
+    out: &Path,
+    velocity: f64,
+    mirror: bool,
+    tag: Option<&str>,
+) -> Result<()> {
+    let time = format!("t = {:.1} ns, Vp = {velocity:.0} m/s", section.time_ns);
     let outlines = [section.outline.clone()];
-    for (file, title, values, unit, range) in [
+    for (field, title, values, unit, range) in [
         (
-            "section_volume_fraction.png",
+            "volume_fraction",
             "Substrate volume fraction, mid-plane",
             &section.volume_fraction,
             "volume fraction (–)",
             Some((0.0, 1.0)),
         ),
         (
-            "section_plastic_strain.png",
+            "plastic_strain",
             "Volume-averaged equivalent plastic strain, mid-plane",
             &section.plastic_strain,
             "PEEQVAVG (–)",
             None,
         ),
         (
-            "section_temperature.png",
+            "temperature",
             "Mass-averaged temperature, mid-plane",
             &section.temperature_c,
             "temperature (°C)",
             None,
         ),
     ] {
+        let (file, title) = match tag {
+            Some(t) => (
+                format!("section_{field}_{t}ns.png"),
+                format!("{title}, t = {:.1} ns", section.time_ns),
+            ),
+            None => (format!("section_{field}.png"), title.to_string()),
+        };
         plots::section_plot(
             &out.join(file),
             &Section {
@@ -121,10 +159,10 @@ fn section_plots(section: &SectionData, out: &Path, velocity: f64) -> Result<()>
                 values,
                 range,
                 unit_label: unit,
-                title,
+                title: &title,
                 time_label: &time,
                 outlines: &outlines,
-                mirror: true,
+                mirror,
                 overflow_grey_above: None,
             },
             plots::DEFAULT_SIZE,
