@@ -6,7 +6,12 @@ use clap::{Parser, Subcommand};
 mod impact_cmd;
 mod material_cmd;
 mod plots;
+mod report_cmd;
 mod run_cmd;
+mod sweep;
+mod sweep_cmd;
+mod vint;
+mod vint_cmd;
 
 /// Simulate a cold-sprayed metal particle hitting a polymer substrate (coupled Eulerian–Lagrangian FE).
 #[derive(Parser, Debug)]
@@ -26,6 +31,12 @@ enum Command {
     Example(run_cmd::ExampleArgs),
     /// Validate a case and print the model it would build.
     Check(run_cmd::CheckArgs),
+    /// Run a parameter study: the product of `--set KEY=V1,V2,...` lists, in parallel.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Find the minimum interlocking velocity V_int by bisection on the outcome.
+    Vint(vint_cmd::VintArgs),
+    /// Write a self-contained HTML report of a run, sweep or vint folder.
+    Report(report_cmd::ReportArgs),
 }
 
 /// Logs through `tracing` (filter from `RUST_LOG`, default `info`), written through the
@@ -55,6 +66,9 @@ fn main() -> std::process::ExitCode {
         Command::Run(args) => run_cmd::run(args),
         Command::Example(args) => run_cmd::example(args),
         Command::Check(args) => run_cmd::check(args),
+        Command::Sweep(args) => sweep_cmd::run(args),
+        Command::Vint(args) => vint_cmd::run(args),
+        Command::Report(args) => report_cmd::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -7,9 +7,6 @@
 //! to `<path>.tmp` and renamed into place, so a failed plot never leaves a half-written file.
 //! Non-finite data are skipped and degenerate ranges are padded: bad data never panic.
 
-// Some items are used only by the commands that write plots, and not yet by every one of them.
-#![allow(dead_code)]
-
 use std::ffi::OsString;
 use std::fs::File;
 use std::io::BufWriter;
@@ -747,16 +744,17 @@ pub fn section_plot(path: &Path, section: &Section<'_>, size: (u32, u32)) -> Res
         }
         chart.draw_series(rects)?;
         for outline in s.outlines {
+            // Mirrored, the outline continues through its mirror image (a half outline that
+            // ends on x = 0 becomes the whole one), then closes.
             let mut closed = outline.clone();
+            if s.mirror {
+                closed.extend(outline.iter().rev().map(|&(x, z)| (-x, z)));
+            }
             if let Some(&first) = outline.first() {
                 closed.push(first);
             }
             let style = BLACK.stroke_width(2);
             for run in finite_runs(&closed) {
-                if s.mirror {
-                    let m: Vec<(f64, f64)> = run.iter().map(|&(x, z)| (-x, z)).collect();
-                    chart.draw_series(std::iter::once(PathElement::new(m, style)))?;
-                }
                 chart.draw_series(std::iter::once(PathElement::new(run, style)))?;
             }
         }

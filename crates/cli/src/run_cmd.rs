@@ -43,7 +43,8 @@ pub struct ExampleArgs {
     list: bool,
 }
 
-fn load(path: Option<&Path>, overrides: &[String]) -> Result<Case> {
+/// The case of `path` (or the default case) with `overrides` applied, validated.
+pub(crate) fn load(path: Option<&Path>, overrides: &[String]) -> Result<Case> {
     let mut case = match path {
         None => Case::default(),
         Some(p) => {
@@ -86,7 +87,15 @@ impl Progress for Bar {
 
 /// The tracing span that carries a run's progress bar (simulated time in thousandths).
 pub(crate) fn progress_span() -> Span {
-    let span = info_span!("run");
+    styled(info_span!("run"))
+}
+
+/// A run's progress bar under `parent` (one case of a study), labelled `name`.
+pub(crate) fn progress_span_in(parent: &Span, name: &str) -> Span {
+    styled(info_span!(parent: parent, "case", name))
+}
+
+fn styled(span: Span) -> Span {
     span.pb_set_style(
         &ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg} (left {eta})",
