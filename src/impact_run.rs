@@ -623,7 +623,7 @@ impl ImpactRun {
     }
 }
 
-/// The result of an impact run: its summary, its history and the final section.
+/// The result of an impact run: its summary, its history and the sections.
 pub struct ImpactResult {
     /// `summary.json`.
     pub summary: ImpactSummary,
@@ -633,6 +633,9 @@ pub struct ImpactResult {
     pub section: SectionData,
     /// Mid-plane section after the cooling phase, when there was one.
     pub cooled_section: Option<SectionData>,
+    /// Mid-plane sections at `output.section_times_ns` (in increasing time, duplicates
+    /// once), each taken at the first step at or after its time.
+    pub sections: Vec<SectionData>,
 }
 
 fn csv_text(rows: &[ImpactRow]) -> Result<String, DriverError> {
@@ -770,10 +773,22 @@ pub fn run_impact_with(
     let mut next_checkpoint = every.map_or(f64::INFINITY, |e| {
         ((run.model.time() / e).floor() + 1.0) * e
     });
+    let section_times = run.case.output.sorted_section_times();
+    // A restarted run has taken the sections before its start already (they are not in
+    // the checkpoint): it records only those still ahead.
+    let mut next_section =
+        section_times.partition_point(|&ts| run.model.time() > ts * 1e-9 * (1.0 + 1e-12));
+    let mut sections = Vec::with_capacity(section_times.len());
     let started = Instant::now();
     let wall = |st: &LoopState| st.wall_s + started.elapsed().as_secs_f64();
     loop {
         let t = run.model.time();
+        while next_section < section_times.len()
+            && t >= section_times[next_section] * 1e-9 * (1.0 - 1e-12)
+        {
+            sections.push(run.section()?);
+            next_section += 1;
+        }
         let pen = run.model.particle_penetration();
         if pen > st.max_penetration {
             st.max_penetration = pen;
@@ -910,6 +925,7 @@ pub fn run_impact_with(
             history: st.history,
             section,
             cooled_section,
+            sections,
         },
         run,
     ))

@@ -3,11 +3,12 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use coldspray::DriverError;
 use coldspray::case::Case;
 use coldspray::checkpoint;
 use coldspray::impact_run::{ImpactResult, ImpactRun, RunOptions, SectionData, run_impact_with};
+use coldspray::output::write_atomic;
 use tracing::info;
 
 use crate::plots::{self, Section, Series};
@@ -16,6 +17,8 @@ use crate::run_cmd::{Bar, progress_span};
 /// Run an impact case into `out`, then draw its plots there.
 pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()> {
     let mut model = ImpactRun::build(case)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("case.ron"), case.to_ron().as_bytes())?;
     let facts = model.info()?;
     info!(
         cells = facts.cells,
@@ -66,7 +69,7 @@ fn drive(run: ImpactRun, out: &Path, options: RunOptions) -> Result<()> {
     let result = run_impact_with(run, Some(out), &mut bar, options);
     drop(entered);
     drop(span);
-    let (result, _) = match result {
+    let (result, run) = match result {
         Err(DriverError::Stopped { time_ns }) => {
             println!(
                 "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
@@ -77,7 +80,7 @@ fn drive(run: ImpactRun, out: &Path, options: RunOptions) -> Result<()> {
         }
         other => other?,
     };
-    draw(&result, out)?;
+    draw(&result, &run.case, out)?;
     let s = &result.summary;
     println!(
         "{}: {} cells + {} elements, {} steps in {:.1} s ({:.2e} cell-cycles/s on {} threads)",
@@ -119,8 +122,9 @@ fn drive(run: ImpactRun, out: &Path, options: RunOptions) -> Result<()> {
 }
 
 /// The pictures of an impact run: crater depth and penetration against time, and the
-/// mid-plane section (volume fraction, plastic strain, temperature) at the end.
-pub fn draw(result: &ImpactResult, out: &Path) -> Result<()> {
+/// mid-plane sections (volume fraction, plastic strain, temperature) at the end, at the
+/// asked times and after the cooling.
+pub fn draw(result: &ImpactResult, case: &Case, out: &Path) -> Result<()> {
     let crater: Vec<(f64, f64)> = result
         .history
         .iter()
@@ -151,29 +155,56 @@ pub fn draw(result: &ImpactResult, out: &Path) -> Result<()> {
         ],
         plots::DEFAULT_SIZE,
     )?;
-    let s = &result.summary;
-    let tm = Some(s.substrate_melting_temperature_c);
-    section_plots(&result.section, out, s.velocity_m_s, tm, "")?;
+    let velocity = result.summary.velocity_m_s;
+    // A model cut at x = 0 is drawn with its mirror image, as the paper's pictures.
+    let mirror = case.mesh.symmetry.has_x0();
+    let tm = Some(result.summary.substrate_melting_temperature_c);
+    section_plots(&result.section, out, velocity, mirror, tm, None)?;
     if let Some(cooled) = &result.cooled_section {
-        section_plots(cooled, out, s.velocity_m_s, tm, "_cooled")?;
+        section_plots(cooled, out, velocity, mirror, tm, Some("cooled"))?;
+    }
+    // Named by the time asked for; the title gives the time of the step taken.
+    for (s, asked) in result
+        .sections
+        .iter()
+        .zip(case.output.sorted_section_times())
+    {
+        section_plots(
+            s,
+            out,
+            velocity,
+            mirror,
+            tm,
+            Some(&format!("{}ns", time_tag(asked))),
+        )?;
     }
     Ok(())
 }
 
-/// The three mid-plane pictures of one section, `section_<field><suffix>.png`; the
-/// temperature picture greys what lies above `tm_c` (melted, as the paper's Figs 4 and 8).
+/// A section's time for a file name: ns with at most two decimals, trailing zeros dropped
+/// (`20`, `12.5`).
+fn time_tag(time_ns: f64) -> String {
+    let s = format!("{time_ns:.2}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The three section pictures; `tag` (a time such as `20ns`, or `cooled`) makes
+/// `section_<field>_<tag>.png` with the time in the title, else `section_<field>.png` (the
+/// end). The temperature picture greys what lies above `tm_c` (melted, as the paper's Figs
+/// 4 and 8).
 fn section_plots(
     section: &SectionData,
     out: &Path,
     velocity: f64,
+    mirror: bool,
     tm_c: Option<f64>,
-    suffix: &str,
+    tag: Option<&str>,
 ) -> Result<()> {
-    let time = format!("t = {:.0} ns, Vp = {velocity:.0} m/s", section.time_ns);
+    let time = format!("t = {:.1} ns, Vp = {velocity:.0} m/s", section.time_ns);
     let outlines = [section.outline.clone()];
-    for (file, title, values, unit, range, grey) in [
+    for (field, title, values, unit, range, grey) in [
         (
-            "section_volume_fraction",
+            "volume_fraction",
             "Substrate volume fraction, mid-plane",
             &section.volume_fraction,
             "volume fraction (–)",
@@ -181,7 +212,7 @@ fn section_plots(
             None,
         ),
         (
-            "section_plastic_strain",
+            "plastic_strain",
             "Volume-averaged equivalent plastic strain, mid-plane",
             &section.plastic_strain,
             "PEEQVAVG (–)",
@@ -189,7 +220,7 @@ fn section_plots(
             None,
         ),
         (
-            "section_temperature",
+            "temperature",
             "Mass-averaged temperature, mid-plane (grey: melted)",
             &section.temperature_c,
             "temperature (°C)",
@@ -197,18 +228,25 @@ fn section_plots(
             tm_c,
         ),
     ] {
+        let (file, title) = match tag {
+            Some(t) => (
+                format!("section_{field}_{t}.png"),
+                format!("{title}, t = {:.1} ns", section.time_ns),
+            ),
+            None => (format!("section_{field}.png"), title.to_string()),
+        };
         plots::section_plot(
-            &out.join(format!("{file}{suffix}.png")),
+            &out.join(file),
             &Section {
                 x_nodes: &section.x_um,
                 z_nodes: &section.z_um,
                 values,
                 range,
                 unit_label: unit,
-                title,
+                title: &title,
                 time_label: &time,
                 outlines: &outlines,
-                mirror: true,
+                mirror,
                 overflow_grey_above: grey,
             },
             plots::DEFAULT_SIZE,
