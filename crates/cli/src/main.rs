@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod cluster_cmd;
 mod impact_cmd;
 mod material_cmd;
 mod plots;
@@ -35,6 +36,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Find the minimum interlocking velocity V_int by bisection on the outcome.
     Vint(vint_cmd::VintArgs),
+    /// Collect a planned study (`sweep --plan`): table, plots and report of the finished cases.
+    Collect(cluster_cmd::CollectArgs),
     /// Write a self-contained HTML report of a run, sweep or vint folder.
     Report(report_cmd::ReportArgs),
 }
@@ -69,6 +72,7 @@ fn main() -> std::process::ExitCode {
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Vint(args) => vint_cmd::run(args),
         Command::Report(args) => report_cmd::run(args),
+        Command::Collect(args) => cluster_cmd::collect(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -20,11 +20,17 @@ pub struct ReportArgs {
 
 /// `coldspray report`.
 pub fn run(args: ReportArgs) -> Result<()> {
-    let html = build(&args.dir)?;
-    let path = args.dir.join("report.html");
-    write_atomic(&path, html.as_bytes())?;
+    let path = write(&args.dir)?;
     println!("report in {}", path.display());
     Ok(())
+}
+
+/// Write `dir/report.html`; its path.
+pub fn write(dir: &Path) -> Result<PathBuf> {
+    let html = build(dir)?;
+    let path = dir.join("report.html");
+    write_atomic(&path, html.as_bytes())?;
+    Ok(path)
 }
 
 /// Text escaped for HTML.

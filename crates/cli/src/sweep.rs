@@ -51,6 +51,8 @@ pub enum Status {
     Reused,
     /// It failed; the error.
     Failed(String),
+    /// It has not run (yet): its folder holds no results and no error.
+    Missing,
 }
 
 impl Status {
@@ -60,13 +62,20 @@ impl Status {
             Status::Ran => "ran",
             Status::Reused => "reused",
             Status::Failed(_) => "failed",
+            Status::Missing => "missing",
         }
+    }
+
+    /// True when the case has results (ran or reused).
+    pub fn has_results(&self) -> bool {
+        matches!(self, Status::Ran | Status::Reused)
     }
 
     /// The error of a failed case, else empty.
     pub fn error(&self) -> &str {
         match self {
             Status::Failed(e) => e,
+            Status::Missing => "no summary.json",
             _ => "",
         }
     }

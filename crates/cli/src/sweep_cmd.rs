@@ -23,18 +23,48 @@ use crate::sweep::{self, Finished, Plan, Status};
 /// Arguments of `coldspray sweep`.
 #[derive(Args, Debug)]
 pub struct SweepArgs {
-    /// Base case file (RON); without it, the built-in default case.
+    /// Base case file (RON); without it, the built-in default case. With `--case`, the
+    /// folder of a plan.
     case: Option<PathBuf>,
     /// `KEY=V1,V2,...` varies a field over the listed values (the sweep is the Cartesian
     /// product of every list); `KEY=V` fixes it for every case.
-    #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
+    #[arg(
+        long = "set",
+        value_name = "KEY=V1,V2,...",
+        required_unless_present = "case_index"
+    )]
     set: Vec<String>,
     /// Output folder (default `out/<case name>_sweep`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "plan")]
     out: Option<PathBuf>,
     /// Cases run at once (default: the number of cores); each gets cores / jobs threads.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "plan")]
     jobs: Option<usize>,
+    /// Write the study into DIR for a Slurm cluster (case folders, plan.json, sweep.sbatch,
+    /// collect.sbatch, submit.sh) without running it.
+    #[arg(long, value_name = "DIR")]
+    plan: Option<PathBuf>,
+    /// With `--plan`: wall-time limit of each case's task (HH:MM:SS).
+    #[arg(
+        long,
+        value_name = "HH:MM:SS",
+        requires = "plan",
+        default_value = "01:00:00"
+    )]
+    time: String,
+    /// With `--plan`: cores of each case's task.
+    #[arg(long, value_name = "N", requires = "plan", default_value_t = 1)]
+    cpus_per_task: usize,
+    /// With `--plan`: the Slurm partition (default: the cluster's).
+    #[arg(long, value_name = "P", requires = "plan")]
+    partition: Option<String>,
+    /// Run case I of the plan in the folder given instead of a case file (`sweep --case I DIR`).
+    #[arg(
+        long = "case",
+        value_name = "I",
+        conflicts_with_all = ["set", "plan", "out", "jobs"]
+    )]
+    case_index: Option<usize>,
 }
 
 /// Cores of this machine.
@@ -73,7 +103,9 @@ pub(crate) fn run_case(case: &Case, folder: &Path, threads: usize, span: &Span) 
     }
 }
 
-fn run_fresh(case: &Case, folder: &Path, threads: usize, span: &Span) -> Result<Finished> {
+/// Make `folder` ready for a fresh run of `case`: create it, remove a stale `summary.json`
+/// or `error.txt`, write `case.ron`.
+pub(crate) fn prepare_folder(case: &Case, folder: &Path) -> Result<()> {
     std::fs::create_dir_all(folder)
         .with_context(|| format!("cannot create {}", folder.display()))?;
     for stale in ["summary.json", "error.txt"] {
@@ -83,6 +115,11 @@ fn run_fresh(case: &Case, folder: &Path, threads: usize, span: &Span) -> Result<
         }
     }
     write_atomic(&folder.join("case.ron"), case.to_ron().as_bytes())?;
+    Ok(())
+}
+
+fn run_fresh(case: &Case, folder: &Path, threads: usize, span: &Span) -> Result<Finished> {
+    prepare_folder(case, folder)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -109,10 +146,24 @@ fn run_fresh(case: &Case, folder: &Path, threads: usize, span: &Span) -> Result<
 
 /// `coldspray sweep`.
 pub fn run(args: SweepArgs) -> Result<()> {
+    if let Some(index) = args.case_index {
+        let Some(dir) = args.case.as_deref() else {
+            bail!("--case {index}: give the folder of the plan (sweep --case I DIR)");
+        };
+        return crate::cluster_cmd::run_one(dir, index);
+    }
+    let resources = match &args.plan {
+        Some(_) => Some(crate::cluster_cmd::Resources::new(
+            &args.time,
+            args.cpus_per_task,
+            args.partition.as_deref(),
+        )?),
+        None => None,
+    };
     let base = load(args.case.as_deref(), &[])?;
-    let plan = sweep::plan(&base, &args.set)?;
-    if plan.base.target != Target::Substrate {
-        bail!("sweep: the case's target must be Substrate (an impact on the substrate)");
+    let plan = planned(&base, &args.set)?;
+    if let (Some(dir), Some(res)) = (&args.plan, &resources) {
+        return crate::cluster_cmd::write_plan(&plan, &args.set, dir, res);
     }
     if let Some(0) = args.jobs {
         bail!("--jobs 0: need at least one case at a time");
@@ -139,14 +190,21 @@ pub fn run(args: SweepArgs) -> Result<()> {
     drop(overall);
 
     write_outputs(&plan, &finished, &out)?;
-    let failed = finished
-        .iter()
-        .filter(|f| matches!(f.status, Status::Failed(_)))
-        .count();
-    for (p, f) in plan.cases.iter().zip(&finished) {
+    let failed = print_results(&plan, &finished);
+    println!("sweep of {n} cases in {}", out.display());
+    if failed > 0 {
+        bail!("{failed} of {n} cases failed; their errors are in sweep.csv");
+    }
+    Ok(())
+}
+
+/// One line per case on stdout; the number of cases without results.
+pub(crate) fn print_results(plan: &Plan, finished: &[Finished]) -> usize {
+    for (p, f) in plan.cases.iter().zip(finished) {
         let s = &f.summary;
         match &f.status {
             Status::Failed(e) => println!("{:<48} failed: {e}", p.folder),
+            Status::Missing => println!("{:<48} missing: {}", p.folder, f.status.error()),
             st => println!(
                 "{:<48} crater {:>6.2} µm  {:<9}  {:>5.1} s  {}",
                 p.folder,
@@ -157,11 +215,16 @@ pub fn run(args: SweepArgs) -> Result<()> {
             ),
         }
     }
-    println!("sweep of {n} cases in {}", out.display());
-    if failed > 0 {
-        bail!("{failed} of {n} cases failed; their errors are in sweep.csv");
+    finished.iter().filter(|f| !f.status.has_results()).count()
+}
+
+/// The sweep of `base` over `sets`, checked to be an impact on the substrate.
+pub(crate) fn planned(base: &Case, sets: &[String]) -> Result<Plan> {
+    let plan = sweep::plan(base, sets)?;
+    if plan.base.target != Target::Substrate {
+        bail!("sweep: the case's target must be Substrate (an impact on the substrate)");
     }
-    Ok(())
+    Ok(plan)
 }
 
 /// Run every case of `plan`, `jobs` at a time, each on its own pool of `threads`.
@@ -200,7 +263,7 @@ fn run_all(plan: &Plan, out: &Path, jobs: usize, threads: usize, overall: &Span)
 }
 
 /// `sweep.csv`, `sweep.json` and the two plots.
-fn write_outputs(plan: &Plan, finished: &[Finished], out: &Path) -> Result<()> {
+pub(crate) fn write_outputs(plan: &Plan, finished: &[Finished], out: &Path) -> Result<()> {
     write_atomic(
         &out.join("sweep.csv"),
         sweep::table_csv(plan, finished)?.as_bytes(),
@@ -219,7 +282,7 @@ fn write_outputs(plan: &Plan, finished: &[Finished], out: &Path) -> Result<()> {
         .iter()
         .zip(finished)
         .zip(&outcomes)
-        .filter(|((_, f), _)| !matches!(f.status, Status::Failed(_)))
+        .filter(|((_, f), _)| f.status.has_results())
         .map(|((p, f), o)| Marked {
             x: xi
                 .and_then(|i| p.values[i].parse().ok())
