@@ -168,4 +168,23 @@ fn a_case_not_run_is_reported_missing_and_bad_input_is_one_error() {
     assert_eq!(rows[0].1, "");
     assert_eq!(rows[1].2, "ran");
     assert!(!rows[1].1.is_empty());
+
+    // A case that left an error is failed, with its error; running it again clears that.
+    let folder = d.join("pl/case_000_particle.velocity_m_s=300");
+    std::fs::write(folder.join("error.txt"), "step 7: out of memory\n").unwrap();
+    let (ok, out, _) = coldspray(&["collect", "pl"], d);
+    assert!(
+        !ok && out.contains("failed: step 7: out of memory"),
+        "{out}"
+    );
+    let mut r = csv::Reader::from_path(d.join("pl/sweep.csv")).unwrap();
+    let first = r.records().next().unwrap().unwrap();
+    assert_eq!(&first[first.len() - 2], "failed");
+    assert_eq!(&first[first.len() - 1], "step 7: out of memory");
+    let (ok, out, err) = coldspray(&["sweep", "--case", "0", "pl"], d);
+    assert!(ok, "{out}\n{err}");
+    assert!(!folder.join("error.txt").exists());
+    let (ok, out, err) = coldspray(&["collect", "pl"], d);
+    assert!(ok, "{out}\n{err}");
+    assert!(table(&d.join("pl/sweep.csv")).iter().all(|r| r.2 == "ran"));
 }
