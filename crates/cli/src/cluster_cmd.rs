@@ -223,7 +223,7 @@ pub fn run_one(dir: &Path, index: usize) -> Result<()> {
 }
 
 /// What the folder of `case` holds: results written for it, an error, or nothing yet.
-fn collected(folder: &Path, case: &Case) -> Finished {
+pub(crate) fn collected(folder: &Path, case: &Case) -> Finished {
     if let Some(summary) = sweep::reusable(folder, case) {
         if summary["status"] == "failed" {
             let e = summary["error"].as_str().unwrap_or("summary status failed");

@@ -6,6 +6,8 @@ use clap::{Parser, Subcommand};
 mod cluster_cmd;
 mod impact_cmd;
 mod material_cmd;
+#[cfg(feature = "mpi")]
+mod mpi_sweep;
 mod plots;
 mod report_cmd;
 mod run_cmd;

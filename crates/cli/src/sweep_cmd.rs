@@ -174,6 +174,14 @@ pub fn run(args: SweepArgs) -> Result<()> {
     let n = plan.cases.len();
     let jobs = args.jobs.unwrap_or_else(cores).clamp(1, n.max(1));
     let threads = (cores() / jobs).max(1);
+    #[cfg(feature = "mpi")]
+    {
+        // Under MPI a rank runs one case at a time: on `--jobs`' share of the cores, or one.
+        let per_rank = args.jobs.map_or(1, |_| threads);
+        if let Some(done) = crate::mpi_sweep::sweep(&plan, &out, per_rank) {
+            return done;
+        }
+    }
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("case.ron"), plan.base.to_ron().as_bytes())?;
     info!(cases = n, jobs, threads, "sweep");
