@@ -127,6 +127,34 @@ impl MeltWatch {
     pub fn time_above_tg(&self) -> Option<f64> {
         self.above_tg.as_ref().map(TimeAbove::max_time)
     }
+
+    /// Moves the watched field on by a step of `dt` to the cell temperatures `cell_t` and
+    /// adds the step to the times above `Tm` and `Tg`.
+    fn advance(
+        &mut self,
+        substrate: &EulerSolver,
+        cell_t: &[f64],
+        dt: f64,
+    ) -> Result<(), ThermalError> {
+        std::mem::swap(&mut self.before, &mut self.now);
+        watch_fill(&mut self.now, substrate, cell_t);
+        self.above_tm.accumulate(&self.before, &self.now, dt)?;
+        if let Some(tg) = &mut self.above_tg {
+            tg.accumulate(&self.before, &self.now, dt)?;
+        }
+        Ok(())
+    }
+
+    /// Substrate volume of the watched field at or above `Tm` (m³, modelled part).
+    fn melted_volume(&self, substrate: &EulerSolver, cell_volume: &[f64]) -> f64 {
+        self.now
+            .iter()
+            .zip(substrate.material_fraction())
+            .zip(cell_volume)
+            .filter(|((t, _), _)| **t >= self.tm)
+            .map(|((_, f), v)| f * v)
+            .sum()
+    }
 }
 
 /// The steps of the cooling phase: from `first_dt`, each `growth` times the last, at most
@@ -400,6 +428,12 @@ impl ImpactHeat {
     ) -> Result<(), ThermalError> {
         self.particle
             .nodal_temperatures_into(solid.element_temperatures(), &mut self.node_t)?;
+        self.read_cell_temperatures(substrate);
+        Ok(())
+    }
+
+    /// Cell mixture temperatures (mass-averaged over the cell's materials).
+    fn read_cell_temperatures(&mut self, substrate: &EulerSolver) {
         let cells = substrate.cells();
         let vol = &self.cell_volume;
         self.cell_t.par_iter_mut().enumerate().for_each(|(c, t)| {
@@ -415,7 +449,6 @@ impl ImpactHeat {
                 cells.materials.first().map_or(0.0, |fm| fm.temperature[c])
             };
         });
-        Ok(())
     }
 
     /// One thermal step of length `dt` after the mechanical step (module documentation).
@@ -427,10 +460,12 @@ impl ImpactHeat {
         facets: &[[usize; 4]],
         dt: f64,
     ) -> Result<(), ThermalError> {
-        self.read_temperatures(solid, substrate)?;
         if !(self.settings.conduction || self.settings.friction_heating) {
+            // Adiabatic: only the melt bookkeeping, which reads the cells.
+            self.read_cell_temperatures(substrate);
             return self.watch_step(substrate, dt);
         }
+        self.read_temperatures(solid, substrate)?;
         self.node_t0.copy_from_slice(&self.node_t);
         self.cell_t0.copy_from_slice(&self.cell_t);
         self.clear_heat();
@@ -461,7 +496,8 @@ impl ImpactHeat {
         self.particle
             .add_nodal_heat_to_elements(solid.temperatures_mut(), &self.node_heat)?;
         self.heat_cells(substrate);
-        self.read_temperatures(solid, substrate)?;
+        // The melt bookkeeping reads the cells; the nodes are read again at the next step.
+        self.read_cell_temperatures(substrate);
         self.watch_step(substrate, dt)
     }
 
@@ -609,25 +645,12 @@ impl ImpactHeat {
 
     /// Time above `Tm`/`Tg`, the largest temperature and melted volume after a step.
     fn watch_step(&mut self, substrate: &EulerSolver, dt: f64) -> Result<(), ThermalError> {
+        self.watch.advance(substrate, &self.cell_t, dt)?;
         let w = &mut self.watch;
-        std::mem::swap(&mut w.before, &mut w.now);
-        watch_fill(&mut w.now, substrate, &self.cell_t);
-        w.above_tm.accumulate(&w.before, &w.now, dt)?;
-        if let Some(tg) = &mut w.above_tg {
-            tg.accumulate(&w.before, &w.now, dt)?;
-        }
         let tmax = w.now.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         w.max_temperature = w.max_temperature.max(tmax);
         if tmax >= w.tm {
-            let phi = substrate.material_fraction();
-            let melted: f64 = w
-                .now
-                .iter()
-                .zip(phi)
-                .zip(&self.cell_volume)
-                .filter(|((t, _), _)| **t >= w.tm)
-                .map(|((_, f), v)| f * v)
-                .sum();
+            let melted = w.melted_volume(substrate, &self.cell_volume);
             w.max_melted_volume = w.max_melted_volume.max(melted);
         }
         Ok(())
@@ -656,14 +679,7 @@ impl ImpactHeat {
 
     /// Melted substrate volume now (m³, modelled part).
     pub fn melted_volume_now(&self, substrate: &EulerSolver) -> f64 {
-        let w = &self.watch;
-        w.now
-            .iter()
-            .zip(substrate.material_fraction())
-            .zip(&self.cell_volume)
-            .filter(|((t, _), _)| **t >= w.tm)
-            .map(|((_, f), v)| f * v)
-            .sum()
+        self.watch.melted_volume(substrate, &self.cell_volume)
     }
 
     /// Cooling after the impact: heat conduction alone on the final geometry, backward
@@ -712,8 +728,6 @@ impl ImpactHeat {
         self.settings.conduction = true;
         while t < duration * (1.0 - 1e-12) {
             let h = dt.min(duration - t);
-            self.node_t0.copy_from_slice(&self.node_t);
-            self.cell_t0.copy_from_slice(&self.cell_t);
             self.clear_heat();
             self.contact_heat(substrate, coupling, facets, h, false);
             self.particle
@@ -723,13 +737,7 @@ impl ImpactHeat {
                 .add_heat(&f, &mut self.cell_t, &self.cell_heat)?;
             hex_solver.step(&mut self.node_t, h)?;
             grid_solver.step(&mut self.cell_t, h)?;
-            let w = &mut self.watch;
-            std::mem::swap(&mut w.before, &mut w.now);
-            watch_fill(&mut w.now, substrate, &self.cell_t);
-            w.above_tm.accumulate(&w.before, &w.now, h)?;
-            if let Some(tg) = &mut w.above_tg {
-                tg.accumulate(&w.before, &w.now, h)?;
-            }
+            self.watch.advance(substrate, &self.cell_t, h)?;
             t += h;
             report.steps += 1;
             dt = (dt * growth).min(max_dt);
