@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use coldspray::DriverError;
 use coldspray::case::Case;
 use coldspray::checkpoint;
 use coldspray::impact_run::{ImpactResult, ImpactRun, RunOptions, SectionData, run_impact_with};
@@ -69,17 +68,7 @@ fn drive(run: ImpactRun, out: &Path, options: RunOptions) -> Result<()> {
     let result = run_impact_with(run, Some(out), &mut bar, options);
     drop(entered);
     drop(span);
-    let (result, run) = match result {
-        Err(DriverError::Stopped { time_ns }) => {
-            println!(
-                "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
-                out.display()
-            );
-            println!("continue with: coldspray run --restart {}", out.display());
-            anyhow::bail!("stopped by Ctrl-C before the end time");
-        }
-        other => other?,
-    };
+    let (result, run) = result.map_err(|e| crate::run_cmd::stopped(e, out))?;
     draw(&result, &run.case, out)?;
     let s = &result.summary;
     println!(

@@ -73,6 +73,21 @@ pub(crate) fn load(path: Option<&Path>, overrides: &[String]) -> Result<Case> {
 /// Set by Ctrl-C: the running loop stops at the end of its step.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// The error of a run that ended early: a run stopped by Ctrl-C says where its checkpoint
+/// and outputs are and how to continue; any other error passes through.
+pub(crate) fn stopped(e: coldspray::DriverError, out: &Path) -> anyhow::Error {
+    if let coldspray::DriverError::Stopped { time_ns } = e {
+        println!(
+            "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
+            out.display()
+        );
+        println!("continue with: coldspray run --restart {}", out.display());
+        anyhow::anyhow!("stopped by Ctrl-C before the end time")
+    } else {
+        e.into()
+    }
+}
+
 /// On the first Ctrl-C ask the run to stop (it writes a checkpoint and its outputs); on a
 /// second one, leave at once.
 pub(crate) fn catch_ctrl_c() {
@@ -197,17 +212,7 @@ pub(crate) fn continue_rod(
     let result = run_model_with(model, Some(out), &mut bar, every, resume);
     drop(entered);
     drop(span);
-    let (summary, _) = match result {
-        Err(coldspray::DriverError::Stopped { time_ns }) => {
-            println!(
-                "stopped at t = {time_ns:.3} ns; the checkpoint and the outputs so far are in {}",
-                out.display()
-            );
-            println!("continue with: coldspray run --restart {}", out.display());
-            anyhow::bail!("stopped by Ctrl-C before the end time");
-        }
-        other => other?,
-    };
+    let (summary, _) = result.map_err(|e| stopped(e, out))?;
     println!(
         "{}: {} elements, {} steps in {:.1} s ({:.2e} element-cycles/s on {} threads)",
         summary.case,

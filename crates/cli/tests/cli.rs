@@ -1,20 +1,7 @@
 //! The `coldspray` binary: run, example and check, and its error messages.
 
-use std::process::Command;
-
-fn coldspray(args: &[&str], dir: &std::path::Path) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_coldspray"))
-        .args(args)
-        .current_dir(dir)
-        .env("RUST_LOG", "warn")
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::coldspray;
 
 #[test]
 fn example_prints_a_case_that_check_accepts() {

@@ -2,21 +2,9 @@
 //! cases: the same table as the local sweep, the batch scripts, missing cases, repeats.
 
 use std::path::Path;
-use std::process::Command;
 
-fn coldspray(args: &[&str], dir: &Path) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_coldspray"))
-        .args(args)
-        .current_dir(dir)
-        .env("RUST_LOG", "warn")
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::coldspray;
 
 /// Two velocities of a tiny impact: coarse, short, no ParaView files.
 const SETS: [&str; 8] = [
