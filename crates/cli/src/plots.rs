@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -202,6 +203,48 @@ fn check_size(path: &Path, (w, h): (u32, u32)) -> Result<(), PlotError> {
 
 /// Error type of the drawing closures (converted into [`PlotError::Draw`]).
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+/// The frame the line and scatter plots share: title, axes over `xr` × `yr` with their
+/// labels and light grid, and "no data" in the middle when there is nothing to draw.
+fn framed_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    title: &str,
+    (xr, yr): (&Range<f64>, &Range<f64>),
+    (x_label, y_label): (&str, &str),
+    empty: bool,
+) -> Result<
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    Box<dyn std::error::Error>,
+> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, (FONT, 22))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(xr.clone(), yr.clone())?;
+    let xf = |v: &f64| tick_label(*v, xr);
+    let yf = |v: &f64| tick_label(*v, yr);
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style((FONT, 16))
+        .label_style((FONT, 13))
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(210, 210, 210))
+        .draw()?;
+    if empty {
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        root.draw(&Text::new(
+            "no data",
+            ((px.start + px.end) / 2 - 30, (py.start + py.end) / 2),
+            (FONT, 18).into_font().color(&RGBColor(120, 120, 120)),
+        ))?;
+    }
+    Ok(chart)
+}
 
 /// Renders with `draw` into a white RGB buffer of `size` and writes it atomically as PNG.
 fn render_png<F>(path: &Path, size: (u32, u32), draw: F) -> Result<(), PlotError>
@@ -395,33 +438,7 @@ pub fn line_plot(
     let yr = axis_range(finite_min_max(all.iter().map(|p| p.1)), 0.05);
     let corner = legend_corner(&all, &xr, &yr);
     render_png(path, size, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(xr.clone(), yr.clone())?;
-        let xf = |v: &f64| tick_label(*v, &xr);
-        let yf = |v: &f64| tick_label(*v, &yr);
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .x_label_formatter(&xf)
-            .y_label_formatter(&yf)
-            .light_line_style(RGBColor(235, 235, 235))
-            .bold_line_style(RGBColor(210, 210, 210))
-            .draw()?;
-        if all.is_empty() {
-            let (px, py) = chart.plotting_area().get_pixel_range();
-            root.draw(&Text::new(
-                "no data",
-                ((px.start + px.end) / 2 - 30, (py.start + py.end) / 2),
-                (FONT, 18).into_font().color(&RGBColor(120, 120, 120)),
-            ))?;
-        }
+        let mut chart = framed_chart(root, title, (&xr, &yr), (x_label, y_label), all.is_empty())?;
         let mut labelled = false;
         for (k, s) in series.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
@@ -491,33 +508,7 @@ pub fn scatter_plot(
     let yr = axis_range(finite_min_max(xy.iter().map(|p| p.1)), 0.08);
     let corner = legend_corner(&xy, &xr, &yr);
     render_png(path, size, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(xr.clone(), yr.clone())?;
-        let xf = |v: &f64| tick_label(*v, &xr);
-        let yf = |v: &f64| tick_label(*v, &yr);
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .x_label_formatter(&xf)
-            .y_label_formatter(&yf)
-            .light_line_style(RGBColor(235, 235, 235))
-            .bold_line_style(RGBColor(210, 210, 210))
-            .draw()?;
-        if xy.is_empty() {
-            let (px, py) = chart.plotting_area().get_pixel_range();
-            root.draw(&Text::new(
-                "no data",
-                ((px.start + px.end) / 2 - 30, (py.start + py.end) / 2),
-                (FONT, 18).into_font().color(&RGBColor(120, 120, 120)),
-            ))?;
-        }
+        let mut chart = framed_chart(root, title, (&xr, &yr), (x_label, y_label), xy.is_empty())?;
         if xy.len() > 1 {
             chart.draw_series(LineSeries::new(
                 xy.iter().copied(),
