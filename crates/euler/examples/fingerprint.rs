@@ -67,7 +67,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         temperature: 296.15,
     };
     e.fill(1, sphere, 3, flying)?;
-    e.set_velocity(|x| if sphere(x) { [150.0, 100.0, -400.0] } else { [0.0; 3] });
+    e.set_velocity(|x| {
+        if sphere(x) {
+            [150.0, 100.0, -400.0]
+        } else {
+            [0.0; 3]
+        }
+    });
     run(&mut e, 40)?;
     println!("sphere    {:016x}", fingerprint(&e)?);
     Ok(())

@@ -271,28 +271,117 @@ impl SweepView<'_> {
             }
         }
     }
+}
 
-    /// Range of specific quantity `k` of material `m` over the cell and its neighbours along `d`.
-    #[inline]
-    fn local_range(&self, m: usize, k: usize, ijk: [usize; 3], c: usize) -> (f64, f64) {
-        let q = self.q[m][k];
-        let stride = self.geo.cell_stride(self.d);
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        let mut take = |i: usize| {
-            if self.mass[m][i] > 0.0 {
-                lo = lo.min(q[i]);
-                hi = hi.max(q[i]);
+/// The lines of a sweep along `d` grouped into sheets, one per task: `(width, count)`.
+/// Along x each x-row is a sheet of one line; along y (z) a sheet is the plane of
+/// constant z (y), marched row by row, so the inner loop runs along x in memory order.
+pub(crate) fn sheets(n: [usize; 3], d: usize) -> (usize, usize) {
+    match d {
+        0 => (1, n[1] * n[2]),
+        1 => (n[0], n[2]),
+        _ => (n[0], n[1]),
+    }
+}
+
+/// Face-record buffer length of the sweeps: two rows of faces per sheet, the largest over
+/// the three axes.
+pub(crate) fn face_buffer_len(n: [usize; 3], nm: usize) -> usize {
+    (0..3)
+        .map(|d| {
+            let (w, t) = sheets(n, d);
+            2 * w * t * packed::len(nm)
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// Where a sweep writes the next state of every cell (each cell by one task).
+struct SweepOut<'a> {
+    nvol: [Option<Shared<'a, f64>>; MAX_MATERIALS],
+    nmass: [Option<Shared<'a, f64>>; MAX_MATERIALS],
+    nq: [[Option<Shared<'a, f64>>; SPECIFIC]; MAX_MATERIALS],
+    nvoid: Shared<'a, f64>,
+    flo: Shared<'a, f64>,
+    fhi: Shared<'a, f64>,
+    cmn: Shared<'a, f64>,
+    touched: Shared<'a, bool>,
+}
+
+impl SweepOut<'_> {
+    /// New state of cell `ijk` from the records of its lower and upper faces along the
+    /// sweep: conserved volumes and masses, specific quantities from the mass-weighted
+    /// fluxes, clamped to the range of the cell and its two neighbours along the sweep.
+    fn update(&self, view: &SweepView, ijk: [usize; 3], lo: &[f64], hi: &[f64]) {
+        let (geo, d, nm) = (view.geo, view.d, view.nm);
+        let c = geo.cell(ijk);
+        // SAFETY (all writes below): cell c is updated by this task only.
+        unsafe {
+            if lo[packed::PHI] == 0.0 && hi[packed::PHI] == 0.0 {
+                let mut mt = 0.0;
+                for m in 0..nm {
+                    self.nvol[m].as_ref().unwrap().write(c, view.vol[m][c]);
+                    self.nmass[m].as_ref().unwrap().write(c, view.mass[m][c]);
+                    mt += view.mass[m][c];
+                    for k in 0..SPECIFIC {
+                        self.nq[m][k].as_ref().unwrap().write(c, view.q[m][k][c]);
+                    }
+                }
+                self.nvoid.write(c, view.void[c]);
+                self.flo.write(c, 0.0);
+                self.fhi.write(c, 0.0);
+                self.cmn.write(c, mt);
+                return;
             }
-        };
-        take(c);
-        if ijk[self.d] > 0 {
-            take(c - stride);
+            self.touched.write(c, true);
+            let stride = geo.cell_stride(d);
+            let mut mt = 0.0;
+            for m in 0..nm {
+                let o = packed::mat(m);
+                let v_new = (view.vol[m][c] + lo[o] - hi[o]).max(0.0);
+                let mass = view.mass[m];
+                let m_old = mass[c];
+                let m_new = (m_old + lo[o + 1] - hi[o + 1]).max(0.0);
+                self.nvol[m].as_ref().unwrap().write(c, v_new);
+                self.nmass[m].as_ref().unwrap().write(c, m_new);
+                mt += m_new;
+                let moved = lo[o + 1] != 0.0 || hi[o + 1] != 0.0;
+                // The cells whose values bound the result: those holding mass.
+                let take_c = m_old > 0.0;
+                let take_l = ijk[d] > 0 && mass[c - stride] > 0.0;
+                let take_r = ijk[d] + 1 < geo.n[d] && mass[c + stride] > 0.0;
+                for k in 0..SPECIFIC {
+                    let q = view.q[m][k];
+                    let qc = q[c];
+                    let val = if m_new > 0.0 && moved {
+                        let raw = (m_old * qc + lo[o + 2 + k] - hi[o + 2 + k]) / m_new;
+                        let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+                        if take_c {
+                            (a, b) = (a.min(qc), b.max(qc));
+                        }
+                        if take_l {
+                            let ql = q[c - stride];
+                            (a, b) = (a.min(ql), b.max(ql));
+                        }
+                        if take_r {
+                            let qr = q[c + stride];
+                            (a, b) = (a.min(qr), b.max(qr));
+                        }
+                        if a <= b { raw.clamp(a, b) } else { raw }
+                    } else {
+                        qc
+                    };
+                    self.nq[m][k].as_ref().unwrap().write(c, val);
+                }
+            }
+            self.nvoid.write(
+                c,
+                (view.void[c] + lo[packed::VOID] - hi[packed::VOID]).max(0.0),
+            );
+            self.flo.write(c, lo[packed::MASS]);
+            self.fhi.write(c, hi[packed::MASS]);
+            self.cmn.write(c, mt);
         }
-        if ijk[self.d] + 1 < self.geo.n[self.d] {
-            take(c + stride);
-        }
-        (lo, hi)
     }
 }
 
@@ -390,7 +479,6 @@ impl EulerSolver {
     fn sweep_cells(&mut self, d: usize, dt: f64) {
         let geo = &self.geo;
         let nm = self.materials.len();
-        let nc = geo.cell_count();
         // Pass A: current fractions and cell masses.
         {
             let void = &self.scratch.void_vol;
@@ -473,82 +561,49 @@ impl EulerSolver {
             plane,
             void: &self.scratch.void_vol,
         };
-        let nvoid = Shared::new(&mut self.scratch.next_void);
-        let flo = Shared::new(&mut self.scratch.flux_lo);
-        let fhi = Shared::new(&mut self.scratch.flux_hi);
-        let cmn = Shared::new(&mut self.scratch.cell_mass_new);
-        let touched = Shared::new(&mut self.scratch.touched);
-        // Each face once: the lower face of every cell, packed.
+        let out = SweepOut {
+            nvol,
+            nmass,
+            nq,
+            nvoid: Shared::new(&mut self.scratch.next_void),
+            flo: Shared::new(&mut self.scratch.flux_lo),
+            fhi: Shared::new(&mut self.scratch.flux_hi),
+            cmn: Shared::new(&mut self.scratch.cell_mass_new),
+            touched: Shared::new(&mut self.scratch.touched),
+        };
+        // Each task marches along d over one sheet of lines (see `sheets`), holding the
+        // face records of the current row of faces and of the next: every face is
+        // computed once and its donor's neighbours are still in cache.
         let plen = packed::len(nm);
-        self.scratch.faces[..nc * plen]
-            .par_chunks_mut(plen)
+        let n = geo.n;
+        let (width, tasks) = sheets(n, d);
+        self.scratch.faces[..tasks * 2 * width * plen]
+            .par_chunks_mut(2 * width * plen)
             .enumerate()
-            .for_each(|(c, out)| view.face_flux(geo.cell_ijk(c), out));
-        let faces = &self.scratch.faces;
-        let stride = geo.cell_stride(d);
-        (0..nc).into_par_iter().for_each(|c| {
-            let ijk = geo.cell_ijk(c);
-            let lo = &faces[c * plen..(c + 1) * plen];
-            let mut top = [0.0; packed::MAX_LEN];
-            let hi: &[f64] = if ijk[d] + 1 < geo.n[d] {
-                let k = c + stride;
-                &faces[k * plen..(k + 1) * plen]
-            } else {
-                let mut up = ijk;
-                up[d] += 1;
-                view.face_flux(up, &mut top[..plen]);
-                &top[..plen]
-            };
-            // SAFETY (all writes below): index c belongs to this task only.
-            unsafe {
-                if lo[packed::PHI] == 0.0 && hi[packed::PHI] == 0.0 {
-                    let mut mt = 0.0;
-                    for m in 0..nm {
-                        nvol[m].as_ref().unwrap().write(c, view.vol[m][c]);
-                        nmass[m].as_ref().unwrap().write(c, view.mass[m][c]);
-                        mt += view.mass[m][c];
-                        for k in 0..SPECIFIC {
-                            nq[m][k].as_ref().unwrap().write(c, view.q[m][k][c]);
-                        }
+            .for_each(|(t, buf)| {
+                let (mut lo, mut hi) = buf.split_at_mut(width * plen);
+                let (ta, tb) = (t % n[1], t / n[1]);
+                let ijk = |x: usize, l: usize| -> [usize; 3] {
+                    match d {
+                        0 => [l, ta, tb],
+                        1 => [x, l, t],
+                        _ => [x, t, l],
                     }
-                    nvoid.write(c, view.void[c]);
-                    flo.write(c, 0.0);
-                    fhi.write(c, 0.0);
-                    cmn.write(c, mt);
-                    return;
+                };
+                for (x, rec) in lo.chunks_exact_mut(plen).enumerate() {
+                    view.face_flux(ijk(x, 0), rec);
                 }
-                touched.write(c, true);
-                let mut mt = 0.0;
-                for m in 0..nm {
-                    let o = packed::mat(m);
-                    let v_new = (view.vol[m][c] + lo[o] - hi[o]).max(0.0);
-                    let m_old = view.mass[m][c];
-                    let m_new = (m_old + lo[o + 1] - hi[o + 1]).max(0.0);
-                    nvol[m].as_ref().unwrap().write(c, v_new);
-                    nmass[m].as_ref().unwrap().write(c, m_new);
-                    mt += m_new;
-                    let moved = lo[o + 1] != 0.0 || hi[o + 1] != 0.0;
-                    for k in 0..SPECIFIC {
-                        let qc = view.q[m][k][c];
-                        let val = if m_new > 0.0 && moved {
-                            let raw = (m_old * qc + lo[o + 2 + k] - hi[o + 2 + k]) / m_new;
-                            let (a, b) = view.local_range(m, k, ijk, c);
-                            if a <= b { raw.clamp(a, b) } else { raw }
-                        } else {
-                            qc
-                        };
-                        nq[m][k].as_ref().unwrap().write(c, val);
+                for l in 0..n[d] {
+                    for (x, rec) in hi.chunks_exact_mut(plen).enumerate() {
+                        view.face_flux(ijk(x, l + 1), rec);
                     }
+                    for x in 0..width {
+                        let r = x * plen..(x + 1) * plen;
+                        out.update(&view, ijk(x, l), &lo[r.clone()], &hi[r]);
+                    }
+                    std::mem::swap(&mut lo, &mut hi);
                 }
-                nvoid.write(
-                    c,
-                    (view.void[c] + lo[packed::VOID] - hi[packed::VOID]).max(0.0),
-                );
-                flo.write(c, lo[packed::MASS]);
-                fhi.write(c, hi[packed::MASS]);
-                cmn.write(c, mt);
-            }
-        });
+            });
         // Boundary ledger: material leaving through the two end planes of this axis.
         let (d1, d2) = ((d + 1) % 3, (d + 2) % 3);
         for side in 0..2 {

@@ -10,8 +10,8 @@
 
 use rayon::prelude::*;
 
-use crate::par::chunked_sum;
-use crate::solver::{DIAG, EulerSolver, gather_node_mass};
+use crate::par::{Shared, chunked_sum};
+use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
 
 impl EulerSolver {
@@ -28,69 +28,37 @@ impl EulerSolver {
                 &mut self.scratch.node_mass_new,
             );
         }
-        {
-            let new = &self.scratch.cell_mass_new;
-            self.scratch
-                .node_mass_new
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(n, mn)| *mn = gather_node_mass(geo, new, n));
-        }
         let (d1, d2) = ((d + 1) % 3, (d + 2) % 3);
         let nd = geo.n[d];
         let flo = &self.scratch.flux_lo;
         let fhi = &self.scratch.flux_hi;
+        let cell_mass = &self.scratch.cell_mass_new;
         let m_old = &self.scratch.node_mass_old;
-        let m_new = &self.scratch.node_mass_new;
         let vel = &self.nodes.velocity;
         let cutoff = &self.node_cutoff;
         let sn = geo.node_stride(d);
-        // Nodal mass flux through the control-volume face `e` (between node planes e and e+1;
-        // −1 and n_d are the end faces) of the node row through `nijk`.
-        let edge_flux = |nijk: [usize; 3], e: isize| -> f64 {
-            let mut g = 0.0;
-            for r1 in nijk[d1].saturating_sub(1)..(nijk[d1] + 1).min(geo.n[d1]) {
-                for r2 in nijk[d2].saturating_sub(1)..(nijk[d2] + 1).min(geo.n[d2]) {
-                    let mut c = [0usize; 3];
-                    c[d1] = r1;
-                    c[d2] = r2;
-                    if e < 0 {
-                        c[d] = 0;
-                        g += 0.25 * flo[geo.cell(c)];
-                    } else if e as usize == nd {
-                        c[d] = nd - 1;
-                        g += 0.25 * fhi[geo.cell(c)];
-                    } else {
-                        c[d] = e as usize;
-                        let k = geo.cell(c);
-                        g += 0.125 * (flo[k] + fhi[k]);
-                    }
-                }
-            }
-            g
-        };
-        // Upwind velocity at the centroid of the mass crossing control-volume face `e`.
-        let upwind = |nijk: [usize; 3], e: isize, g: f64| -> [f64; 3] {
-            let mut base = nijk;
+        let cs = geo.cell_stride(d);
+        let xs = &geo.x[d];
+        let hn = &geo.hn[d];
+        // Upwind velocity at the centroid of the mass `g` crossing control-volume face `e`
+        // (between node planes e and e+1; −1 and n_d are the end faces) of the node line
+        // starting at node `nb`.
+        let upwind = |nb: usize, e: isize, g: f64| -> [f64; 3] {
             if e < 0 {
-                base[d] = 0;
-                return vel[geo.node(base)];
+                return vel[nb];
             }
             if e as usize == nd {
-                base[d] = nd;
-                return vel[geo.node(base)];
+                return vel[nb + nd * sn];
             }
             let dn = if g > 0.0 { e as usize } else { e as usize + 1 };
-            base[d] = dn;
-            let n = geo.node(base);
+            let n = nb + dn * sn;
             let r = if m_old[n] > 0.0 {
                 (g.abs() / m_old[n]).min(1.0)
             } else {
                 1.0
             };
             let dir = if g > 0.0 { 1.0 } else { -1.0 };
-            let off = (1.0 - r) * 0.5 * geo.hn[d][dn] * dir;
-            let xs = &geo.x[d];
+            let off = (1.0 - r) * 0.5 * hn[dn] * dir;
             let left = if dn > 0 && m_old[n - sn] >= cutoff[n - sn] {
                 Some(n - sn)
             } else {
@@ -115,57 +83,118 @@ impl EulerSolver {
             }
             out
         };
-        self.scratch
-            .next_velocity
-            .par_iter_mut()
-            .zip(self.scratch.node_diag.par_iter_mut())
-            .enumerate()
-            .for_each(|(n, (vn, diag))| {
-                let nijk = geo.node_ijk(n);
-                let l = nijk[d] as isize;
-                let g_lo = edge_flux(nijk, l - 1);
-                let g_hi = edge_flux(nijk, l);
-                let mut out = [0.0; DIAG];
-                let v = vel[n];
-                if g_lo == 0.0 && g_hi == 0.0 {
-                    *vn = if m_new[n] >= cutoff[n] { v } else { [0.0; 3] };
-                    if m_new[n] < cutoff[n] {
-                        for i in 0..3 {
-                            out[4 + i] = m_old[n] * v[i];
+        let next_v = Shared::new(&mut self.scratch.next_velocity);
+        let diag = Shared::new(&mut self.scratch.node_diag);
+        let mass_new = Shared::new(&mut self.scratch.node_mass_new);
+        let nn = geo.nn;
+        let (width, tasks) = crate::cell_remap::sheets(nn, d);
+        (0..tasks).into_par_iter().for_each(|t| {
+            let (ta, tb) = (t % nn[1], t / nn[1]);
+            for x in 0..width {
+                // The line's first node and its transverse position.
+                let start: [usize; 3] = match d {
+                    0 => [0, ta, tb],
+                    1 => [x, 0, t],
+                    _ => [x, t, 0],
+                };
+                let nb = geo.node(start);
+                // The (up to) four rows of cells around the line, as their first cells.
+                let mut rows = [0usize; 4];
+                let mut nrows = 0;
+                for r1 in start[d1].saturating_sub(1)..(start[d1] + 1).min(geo.n[d1]) {
+                    for r2 in start[d2].saturating_sub(1)..(start[d2] + 1).min(geo.n[d2]) {
+                        let mut c = [0usize; 3];
+                        c[d1] = r1;
+                        c[d2] = r2;
+                        rows[nrows] = geo.cell(c);
+                        nrows += 1;
+                    }
+                }
+                let rows = &rows[..nrows];
+                // Nodal mass flux through control-volume face `e` of the line.
+                let edge_flux = |e: isize| -> f64 {
+                    let mut g = 0.0;
+                    for &r in rows {
+                        if e < 0 {
+                            g += 0.25 * flo[r];
+                        } else if e as usize == nd {
+                            g += 0.25 * fhi[r + (nd - 1) * cs];
+                        } else {
+                            let k = r + e as usize * cs;
+                            g += 0.125 * (flo[k] + fhi[k]);
                         }
                     }
-                    *diag = out;
-                    return;
-                }
-                let w_lo = upwind(nijk, l - 1, g_lo);
-                let w_hi = upwind(nijk, l, g_hi);
-                let mut p = [0.0; 3];
-                for i in 0..3 {
-                    p[i] = m_old[n] * v[i] + g_lo * w_lo[i] - g_hi * w_hi[i];
-                }
-                if nijk[d] == 0 {
-                    for i in 0..3 {
-                        out[i] -= g_lo * w_lo[i];
+                    g
+                };
+                let mut g_lo = edge_flux(-1);
+                let mut g_hi = edge_flux(0);
+                // The upwind velocity of face l − 1, when node l − 1 computed it.
+                let mut w_prev: Option<[f64; 3]> = None;
+                for l in 0..=nd {
+                    let n = nb + l * sn;
+                    let mut nijk = start;
+                    nijk[d] = l;
+                    let mn = gather_node_mass_at(geo, cell_mass, nijk);
+                    let g_next = if l < nd {
+                        edge_flux(l as isize + 1)
+                    } else {
+                        0.0
+                    };
+                    let mut out = [0.0; DIAG];
+                    let v = vel[n];
+                    let mut w_next = None;
+                    let vn = if g_lo == 0.0 && g_hi == 0.0 {
+                        if mn < cutoff[n] {
+                            for i in 0..3 {
+                                out[4 + i] = m_old[n] * v[i];
+                            }
+                            [0.0; 3]
+                        } else {
+                            v
+                        }
+                    } else {
+                        let w_lo = w_prev.unwrap_or_else(|| upwind(nb, l as isize - 1, g_lo));
+                        let w_hi = upwind(nb, l as isize, g_hi);
+                        w_next = Some(w_hi);
+                        let mut p = [0.0; 3];
+                        for i in 0..3 {
+                            p[i] = m_old[n] * v[i] + g_lo * w_lo[i] - g_hi * w_hi[i];
+                        }
+                        if l == 0 {
+                            for i in 0..3 {
+                                out[i] -= g_lo * w_lo[i];
+                            }
+                            out[3] -= 0.5
+                                * g_lo
+                                * (w_lo[0] * w_lo[0] + w_lo[1] * w_lo[1] + w_lo[2] * w_lo[2]);
+                        }
+                        if l == nd {
+                            for i in 0..3 {
+                                out[i] += g_hi * w_hi[i];
+                            }
+                            out[3] += 0.5
+                                * g_hi
+                                * (w_hi[0] * w_hi[0] + w_hi[1] * w_hi[1] + w_hi[2] * w_hi[2]);
+                        }
+                        if mn >= cutoff[n] {
+                            [p[0] / mn, p[1] / mn, p[2] / mn]
+                        } else {
+                            out[4..7].copy_from_slice(&p);
+                            [0.0; 3]
+                        }
+                    };
+                    // SAFETY: node n lies on this task's line only.
+                    unsafe {
+                        next_v.write(n, vn);
+                        diag.write(n, out);
+                        mass_new.write(n, mn);
                     }
-                    out[3] -=
-                        0.5 * g_lo * (w_lo[0] * w_lo[0] + w_lo[1] * w_lo[1] + w_lo[2] * w_lo[2]);
+                    g_lo = g_hi;
+                    g_hi = g_next;
+                    w_prev = w_next;
                 }
-                if nijk[d] == nd {
-                    for i in 0..3 {
-                        out[i] += g_hi * w_hi[i];
-                    }
-                    out[3] +=
-                        0.5 * g_hi * (w_hi[0] * w_hi[0] + w_hi[1] * w_hi[1] + w_hi[2] * w_hi[2]);
-                }
-                let mn = m_new[n];
-                if mn >= cutoff[n] {
-                    *vn = [p[0] / mn, p[1] / mn, p[2] / mn];
-                } else {
-                    out[4..7].copy_from_slice(&p);
-                    *vn = [0.0; 3];
-                }
-                *diag = out;
-            });
+            }
+        });
         let s = chunked_sum(geo.node_count(), &mut self.scratch.partials, |n| {
             self.scratch.node_diag[n]
         });

@@ -287,7 +287,7 @@ impl EulerSolver {
             node_diag: vec![[0.0; DIAG]; nn],
             partials: vec![[0.0; DIAG]; chunks],
             partials2: vec![[0.0; 2]; chunks],
-            faces: vec![0.0; nc * crate::cell_remap::packed::len(materials.len())],
+            faces: vec![0.0; crate::cell_remap::face_buffer_len(geo.n, materials.len())],
         };
         Ok(EulerSolver {
             grid,
@@ -599,7 +599,12 @@ impl EulerSolver {
 /// Node mass gathered from the cell masses: an eighth of each adjacent cell.
 #[inline]
 pub(crate) fn gather_node_mass(geo: &Geometry, cell_mass: &[f64], n: usize) -> f64 {
-    let nijk = geo.node_ijk(n);
+    gather_node_mass_at(geo, cell_mass, geo.node_ijk(n))
+}
+
+/// [`gather_node_mass`] of the node with indices `nijk`.
+#[inline]
+pub(crate) fn gather_node_mass_at(geo: &Geometry, cell_mass: &[f64], nijk: [usize; 3]) -> f64 {
     let lo = [
         nijk[0].saturating_sub(1),
         nijk[1].saturating_sub(1),
