@@ -14,6 +14,32 @@ use crate::par::{Shared, chunked_sum};
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
 
+/// Running state of one node line in a momentum sweep.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct NodeLine {
+    /// First node of the line (its index along the sweep is 0).
+    start: [usize; 3],
+    /// The first cells of the (up to four) cell rows around the line.
+    rows: [usize; 4],
+    nrows: usize,
+    /// Nodal mass fluxes through the faces below and above the current node.
+    g_lo: f64,
+    g_hi: f64,
+    /// Upwind velocity of the face below the current node, if the previous node made it.
+    w_prev: Option<[f64; 3]>,
+}
+
+/// Number of node-line states the momentum sweeps need: the largest sheet set of the three axes.
+pub(crate) fn node_line_count(nn: [usize; 3]) -> usize {
+    (0..3)
+        .map(|d| {
+            let (w, t) = crate::cell_remap::sheets(nn, d);
+            w * t
+        })
+        .max()
+        .unwrap_or(0)
+}
+
 impl EulerSolver {
     /// One sweep of the nodal momentum along `d`, after the cell sweep along `d`.
     pub(crate) fn sweep_momentum(&mut self, d: usize, first: bool) {
@@ -85,118 +111,138 @@ impl EulerSolver {
         };
         let next_v = Shared::new(&mut self.scratch.next_velocity);
         let diag = Shared::new(&mut self.scratch.node_diag);
+        let diag_set = Shared::new(&mut self.scratch.node_diag_set);
         let mass_new = Shared::new(&mut self.scratch.node_mass_new);
         let nn = geo.nn;
         let (width, tasks) = crate::cell_remap::sheets(nn, d);
-        (0..tasks).into_par_iter().for_each(|t| {
-            let (ta, tb) = (t % nn[1], t / nn[1]);
-            for x in 0..width {
-                // The line's first node and its transverse position.
-                let start: [usize; 3] = match d {
-                    0 => [0, ta, tb],
-                    1 => [x, 0, t],
-                    _ => [x, t, 0],
-                };
-                let nb = geo.node(start);
-                // The (up to) four rows of cells around the line, as their first cells.
-                let mut rows = [0usize; 4];
-                let mut nrows = 0;
-                for r1 in start[d1].saturating_sub(1)..(start[d1] + 1).min(geo.n[d1]) {
-                    for r2 in start[d2].saturating_sub(1)..(start[d2] + 1).min(geo.n[d2]) {
-                        let mut c = [0usize; 3];
-                        c[d1] = r1;
-                        c[d2] = r2;
-                        rows[nrows] = geo.cell(c);
-                        nrows += 1;
-                    }
-                }
-                let rows = &rows[..nrows];
-                // Nodal mass flux through control-volume face `e` of the line.
-                let edge_flux = |e: isize| -> f64 {
-                    let mut g = 0.0;
-                    for &r in rows {
-                        if e < 0 {
-                            g += 0.25 * flo[r];
-                        } else if e as usize == nd {
-                            g += 0.25 * fhi[r + (nd - 1) * cs];
-                        } else {
-                            let k = r + e as usize * cs;
-                            g += 0.125 * (flo[k] + fhi[k]);
-                        }
-                    }
-                    g
-                };
-                let mut g_lo = edge_flux(-1);
-                let mut g_hi = edge_flux(0);
-                // The upwind velocity of face l − 1, when node l − 1 computed it.
-                let mut w_prev: Option<[f64; 3]> = None;
-                for l in 0..=nd {
-                    let n = nb + l * sn;
-                    let mut nijk = start;
-                    nijk[d] = l;
-                    let mn = gather_node_mass_at(geo, cell_mass, nijk);
-                    let g_next = if l < nd {
-                        edge_flux(l as isize + 1)
-                    } else {
-                        0.0
-                    };
-                    let mut out = [0.0; DIAG];
-                    let v = vel[n];
-                    let mut w_next = None;
-                    let vn = if g_lo == 0.0 && g_hi == 0.0 {
-                        if mn < cutoff[n] {
-                            for i in 0..3 {
-                                out[4 + i] = m_old[n] * v[i];
-                            }
-                            [0.0; 3]
-                        } else {
-                            v
-                        }
-                    } else {
-                        let w_lo = w_prev.unwrap_or_else(|| upwind(nb, l as isize - 1, g_lo));
-                        let w_hi = upwind(nb, l as isize, g_hi);
-                        w_next = Some(w_hi);
-                        let mut p = [0.0; 3];
-                        for i in 0..3 {
-                            p[i] = m_old[n] * v[i] + g_lo * w_lo[i] - g_hi * w_hi[i];
-                        }
-                        if l == 0 {
-                            for i in 0..3 {
-                                out[i] -= g_lo * w_lo[i];
-                            }
-                            out[3] -= 0.5
-                                * g_lo
-                                * (w_lo[0] * w_lo[0] + w_lo[1] * w_lo[1] + w_lo[2] * w_lo[2]);
-                        }
-                        if l == nd {
-                            for i in 0..3 {
-                                out[i] += g_hi * w_hi[i];
-                            }
-                            out[3] += 0.5
-                                * g_hi
-                                * (w_hi[0] * w_hi[0] + w_hi[1] * w_hi[1] + w_hi[2] * w_hi[2]);
-                        }
-                        if mn >= cutoff[n] {
-                            [p[0] / mn, p[1] / mn, p[2] / mn]
-                        } else {
-                            out[4..7].copy_from_slice(&p);
-                            [0.0; 3]
-                        }
-                    };
-                    // SAFETY: node n lies on this task's line only.
-                    unsafe {
-                        next_v.write(n, vn);
-                        diag.write(n, out);
-                        mass_new.write(n, mn);
-                    }
-                    g_lo = g_hi;
-                    g_hi = g_next;
-                    w_prev = w_next;
+        // Nodal mass flux through control-volume face `e` of a line with cell rows `rows`.
+        let edge_flux = |rows: &[usize], e: isize| -> f64 {
+            let mut g = 0.0;
+            for &r in rows {
+                if e < 0 {
+                    g += 0.25 * flo[r];
+                } else if e as usize == nd {
+                    g += 0.25 * fhi[r + (nd - 1) * cs];
+                } else {
+                    let k = r + e as usize * cs;
+                    g += 0.125 * (flo[k] + fhi[k]);
                 }
             }
-        });
+            g
+        };
+        // Each task marches along d over one sheet of node lines, the lines side by side
+        // in memory order, each with its own running state.
+        self.scratch.node_lines[..width * tasks]
+            .par_chunks_mut(width)
+            .enumerate()
+            .for_each(|(t, lines)| {
+                let (ta, tb) = (t % nn[1], t / nn[1]);
+                for (x, line) in lines.iter_mut().enumerate() {
+                    let start: [usize; 3] = match d {
+                        0 => [0, ta, tb],
+                        1 => [x, 0, t],
+                        _ => [x, t, 0],
+                    };
+                    // The (up to) four rows of cells around the line, as their first cells.
+                    let mut nrows = 0;
+                    for r1 in start[d1].saturating_sub(1)..(start[d1] + 1).min(geo.n[d1]) {
+                        for r2 in start[d2].saturating_sub(1)..(start[d2] + 1).min(geo.n[d2]) {
+                            let mut c = [0usize; 3];
+                            c[d1] = r1;
+                            c[d2] = r2;
+                            line.rows[nrows] = geo.cell(c);
+                            nrows += 1;
+                        }
+                    }
+                    line.nrows = nrows;
+                    line.start = start;
+                    line.g_lo = edge_flux(&line.rows[..nrows], -1);
+                    line.g_hi = edge_flux(&line.rows[..nrows], 0);
+                    line.w_prev = None;
+                }
+                for l in 0..=nd {
+                    for line in lines.iter_mut() {
+                        let rows = &line.rows[..line.nrows];
+                        let nb = geo.node(line.start);
+                        let n = nb + l * sn;
+                        let mut nijk = line.start;
+                        nijk[d] = l;
+                        let mn = gather_node_mass_at(geo, cell_mass, nijk);
+                        let g_next = if l < nd {
+                            edge_flux(rows, l as isize + 1)
+                        } else {
+                            0.0
+                        };
+                        let (g_lo, g_hi) = (line.g_lo, line.g_hi);
+                        let mut out = [0.0; DIAG];
+                        let mut w_next = None;
+                        let v = vel[n];
+                        let below = mn < cutoff[n];
+                        let vn = if g_lo == 0.0 && g_hi == 0.0 {
+                            if below {
+                                for i in 0..3 {
+                                    out[4 + i] = m_old[n] * v[i];
+                                }
+                                [0.0; 3]
+                            } else {
+                                v
+                            }
+                        } else {
+                            // The upwind velocity of the face shared with the previous node
+                            // is the one that node computed.
+                            let w_lo = line
+                                .w_prev
+                                .unwrap_or_else(|| upwind(nb, l as isize - 1, g_lo));
+                            let w_hi = upwind(nb, l as isize, g_hi);
+                            w_next = Some(w_hi);
+                            let mut p = [0.0; 3];
+                            for i in 0..3 {
+                                p[i] = m_old[n] * v[i] + g_lo * w_lo[i] - g_hi * w_hi[i];
+                            }
+                            if l == 0 {
+                                for i in 0..3 {
+                                    out[i] -= g_lo * w_lo[i];
+                                }
+                                out[3] -= 0.5
+                                    * g_lo
+                                    * (w_lo[0] * w_lo[0] + w_lo[1] * w_lo[1] + w_lo[2] * w_lo[2]);
+                            }
+                            if l == nd {
+                                for i in 0..3 {
+                                    out[i] += g_hi * w_hi[i];
+                                }
+                                out[3] += 0.5
+                                    * g_hi
+                                    * (w_hi[0] * w_hi[0] + w_hi[1] * w_hi[1] + w_hi[2] * w_hi[2]);
+                            }
+                            if below {
+                                out[4..7].copy_from_slice(&p);
+                                [0.0; 3]
+                            } else {
+                                [p[0] / mn, p[1] / mn, p[2] / mn]
+                            }
+                        };
+                        // Only end nodes and emptied nodes carry diagnostics.
+                        let set = below || l == 0 || l == nd;
+                        // SAFETY: node n lies on this line of this task's sheet only.
+                        unsafe {
+                            next_v.write(n, vn);
+                            mass_new.write(n, mn);
+                            diag_set.write(n, set);
+                            if set {
+                                diag.write(n, out);
+                            }
+                        }
+                        line.g_lo = g_hi;
+                        line.g_hi = g_next;
+                        line.w_prev = w_next;
+                    }
+                }
+            });
+        let (diag, set) = (&self.scratch.node_diag, &self.scratch.node_diag_set);
+        // A record not set holds zeros, which leave the sums' bits unchanged.
         let s = chunked_sum(geo.node_count(), &mut self.scratch.partials, |n| {
-            self.scratch.node_diag[n]
+            if set[n] { diag[n] } else { [0.0; DIAG] }
         });
         let l = &mut self.ledger;
         for i in 0..3 {

@@ -95,6 +95,10 @@ pub(crate) struct Scratch {
     pub node_mass_new: Vec<f64>,
     /// Per-node diagnostics of a phase (meaning set by the phase).
     pub node_diag: Vec<[f64; DIAG]>,
+    /// Which `node_diag` records a momentum sweep wrote (the others are zero).
+    pub node_diag_set: Vec<bool>,
+    /// Per-line state of the momentum sweeps.
+    pub node_lines: Vec<crate::momentum_remap::NodeLine>,
     pub partials: Vec<[f64; DIAG]>,
     pub partials2: Vec<[f64; 2]>,
     /// Packed face fluxes of one sweep, one lower face per cell.
@@ -285,6 +289,11 @@ impl EulerSolver {
             node_mass_old: vec![0.0; nn],
             node_mass_new: vec![0.0; nn],
             node_diag: vec![[0.0; DIAG]; nn],
+            node_diag_set: vec![false; nn],
+            node_lines: vec![
+                crate::momentum_remap::NodeLine::default();
+                crate::momentum_remap::node_line_count(geo.nn)
+            ],
             partials: vec![[0.0; DIAG]; chunks],
             partials2: vec![[0.0; 2]; chunks],
             faces: vec![0.0; crate::cell_remap::face_buffer_len(geo.n, materials.len())],
