@@ -59,6 +59,13 @@ pub(crate) struct SweepView<'a> {
     pub geo: &'a Geometry,
     pub bnd: &'a Boundaries,
     pub d: usize,
+    /// The two other axes, `(d + 1) % 3` and `(d + 2) % 3`.
+    pub d1: usize,
+    pub d2: usize,
+    /// Node strides along `d1` and `d2`, cell stride along `d`.
+    pub node_s1: usize,
+    pub node_s2: usize,
+    pub cell_s: usize,
     pub dt: f64,
     pub nm: usize,
     pub eps: f64,
@@ -75,10 +82,9 @@ impl SweepView<'_> {
     /// `0..=n_d`), packed into `out` (see [`packed`]).
     pub(crate) fn face_flux(&self, face: [usize; 3], out: &mut [f64]) {
         out.fill(0.0);
-        let (geo, d) = (self.geo, self.d);
-        let (d1, d2) = ((d + 1) % 3, (d + 2) % 3);
+        let (geo, d, d1, d2) = (self.geo, self.d, self.d1, self.d2);
         let nb = geo.node(face);
-        let (s1, s2) = (geo.node_stride(d1), geo.node_stride(d2));
+        let (s1, s2) = (self.node_s1, self.node_s2);
         let u = 0.25
             * (self.uvel[nb][d]
                 + self.uvel[nb + s1][d]
@@ -212,7 +218,7 @@ impl SweepView<'_> {
             }
         }
         out[packed::VOID] = sgn * fvoid;
-        let stride = geo.cell_stride(d);
+        let stride = self.cell_s;
         let has_l = ijk[d] > 0;
         let has_r = ijk[d] + 1 < geo.n[d];
         let xc = &geo.xc[d];
@@ -260,14 +266,31 @@ impl SweepView<'_> {
             out[o + 1] = sgn * mu;
             out[packed::MASS] += sgn * mu;
             let smu = sgn * mu;
-            for k in 0..SPECIFIC {
-                let q = self.q[m][k];
-                let qc = q[c];
-                let sl = match nbrs {
-                    Some((cl, cr)) => van_leer_slope((qc - q[cl]) * inv_l, (q[cr] - qc) * inv_r),
-                    None => 0.0,
-                };
-                out[o + 2 + k] = smu * (qc + sl * off);
+            let out_q = &mut out[o + 2..o + 2 + SPECIFIC];
+            match nbrs {
+                Some((cl, cr)) => {
+                    debug_assert!(cl < c && c < cr && cr < self.void.len());
+                    for (k, f) in out_q.iter_mut().enumerate() {
+                        let q = self.q[m][k];
+                        // SAFETY: cl < c < cr are cells of the grid (checked above in
+                        // debug builds), and every q array holds one entry per cell.
+                        let (ql, qc, qr) = unsafe {
+                            (
+                                *q.get_unchecked(cl),
+                                *q.get_unchecked(c),
+                                *q.get_unchecked(cr),
+                            )
+                        };
+                        let sl = van_leer_slope((qc - ql) * inv_l, (qr - qc) * inv_r);
+                        *f = smu * (qc + sl * off);
+                    }
+                }
+                None => {
+                    for (k, f) in out_q.iter_mut().enumerate() {
+                        let qc = self.q[m][k][c];
+                        *f = smu * (qc + 0.0 * off);
+                    }
+                }
             }
         }
     }
@@ -334,7 +357,7 @@ impl SweepOut<'_> {
                 return;
             }
             self.touched.write(c, true);
-            let stride = geo.cell_stride(d);
+            let stride = view.cell_s;
             let mut mt = 0.0;
             for m in 0..nm {
                 let o = packed::mat(m);
@@ -350,21 +373,24 @@ impl SweepOut<'_> {
                 let take_c = m_old > 0.0;
                 let take_l = ijk[d] > 0 && mass[c - stride] > 0.0;
                 let take_r = ijk[d] + 1 < geo.n[d] && mass[c + stride] > 0.0;
+                let (lo_q, hi_q) = (&lo[o + 2..o + 2 + SPECIFIC], &hi[o + 2..o + 2 + SPECIFIC]);
+                let update = m_new > 0.0 && moved;
                 for k in 0..SPECIFIC {
                     let q = view.q[m][k];
                     let qc = q[c];
-                    let val = if m_new > 0.0 && moved {
-                        let raw = (m_old * qc + lo[o + 2 + k] - hi[o + 2 + k]) / m_new;
+                    let val = if update {
+                        let raw = (m_old * qc + lo_q[k] - hi_q[k]) / m_new;
                         let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
                         if take_c {
                             (a, b) = (a.min(qc), b.max(qc));
                         }
+                        // The neighbours are taken only inside the grid.
                         if take_l {
-                            let ql = q[c - stride];
+                            let ql = *q.get_unchecked(c - stride);
                             (a, b) = (a.min(ql), b.max(ql));
                         }
                         if take_r {
-                            let qr = q[c + stride];
+                            let qr = *q.get_unchecked(c + stride);
                             (a, b) = (a.min(qr), b.max(qr));
                         }
                         if a <= b { raw.clamp(a, b) } else { raw }
@@ -547,10 +573,16 @@ impl EulerSolver {
                 nq[m][k] = Some(Shared::new(v));
             }
         }
+        let (d1, d2) = ((d + 1) % 3, (d + 2) % 3);
         let view = SweepView {
             geo,
             bnd: &self.boundaries,
             d,
+            d1,
+            d2,
+            node_s1: geo.node_stride(d1),
+            node_s2: geo.node_stride(d2),
+            cell_s: geo.cell_stride(d),
             dt,
             nm,
             eps: self.settings.cutoff_fraction,
@@ -605,7 +637,6 @@ impl EulerSolver {
                 }
             });
         // Boundary ledger: material leaving through the two end planes of this axis.
-        let (d1, d2) = ((d + 1) % 3, (d + 2) % 3);
         for side in 0..2 {
             if matches!(
                 self.boundaries.face(d, side),

@@ -33,11 +33,13 @@ impl<'a, T> Shared<'a, T> {
     /// Write `v` at `i`.
     ///
     /// # Safety
-    /// No other task may read or write index `i` during the loop.
+    /// `i` must be in bounds (checked in debug builds and tests only: this is the
+    /// innermost store of the kernels) and no other task may read or write index `i`
+    /// during the loop.
     #[inline]
     pub(crate) unsafe fn write(&self, i: usize, v: T) {
-        assert!(i < self.len);
-        // SAFETY: in bounds (checked) and exclusive by the caller's contract.
+        debug_assert!(i < self.len);
+        // SAFETY: in bounds and exclusive by the caller's contract.
         unsafe { *self.ptr.add(i) = v }
     }
 }
@@ -76,11 +78,12 @@ impl<T: Copy> Shared<'_, T> {
     /// Read index `i`.
     ///
     /// # Safety
-    /// No other task may write index `i` during the loop.
+    /// `i` must be in bounds (checked in debug builds and tests only) and no other task
+    /// may write index `i` during the loop.
     #[inline]
     pub(crate) unsafe fn read(&self, i: usize) -> T {
-        assert!(i < self.len);
-        // SAFETY: in bounds (checked); only this task touches `i`.
+        debug_assert!(i < self.len);
+        // SAFETY: in bounds and only this task touches `i`, by the caller's contract.
         unsafe { *self.ptr.add(i) }
     }
 }

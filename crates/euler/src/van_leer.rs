@@ -9,7 +9,10 @@
 #[inline]
 pub fn van_leer_slope(dl: f64, dr: f64) -> f64 {
     let p = dl * dr;
-    if p > 0.0 { 2.0 * p / (dl + dr) } else { 0.0 }
+    // Computed before the test, so the choice is a select, not a branch: inside a wave
+    // the sign of dl·dr flips from cell to cell and a branch would be mispredicted.
+    let s = 2.0 * p / (dl + dr);
+    if p > 0.0 { s } else { 0.0 }
 }
 
 /// Limited slope at `x` of a quantity `q` from optional neighbours `(x, q)` on each side;
