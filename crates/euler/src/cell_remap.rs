@@ -80,7 +80,8 @@ pub(crate) struct SweepView<'a> {
 impl SweepView<'_> {
     /// Flux through the face whose lower corner node has indices `face` (`face[d]` in
     /// `0..=n_d`), packed into `out` (see [`packed`]).
-    pub(crate) fn face_flux(&self, face: [usize; 3], out: &mut [f64]) {
+    pub(crate) fn face_flux<const NM: usize>(&self, face: [usize; 3], out: &mut [f64]) {
+        debug_assert_eq!(NM, self.nm);
         out.fill(0.0);
         let (geo, d, d1, d2) = (self.geo, self.d, self.d1, self.d2);
         let nb = geo.node(face);
@@ -108,7 +109,7 @@ impl SweepView<'_> {
                 Boundary::Symmetry | Boundary::Fixed => {}
                 Boundary::Outflow => {
                     if outward {
-                        self.donor(inner, l == nd, phi, out)
+                        self.donor::<NM>(inner, l == nd, phi, out)
                     } else {
                         out[packed::PHI] = phi;
                         out[packed::VOID] = phi;
@@ -116,9 +117,9 @@ impl SweepView<'_> {
                 }
                 Boundary::NonReflecting => {
                     if outward {
-                        self.donor(inner, l == nd, phi, out)
+                        self.donor::<NM>(inner, l == nd, phi, out)
                     } else {
-                        self.ghost(inner, phi, out)
+                        self.ghost::<NM>(inner, phi, out)
                     }
                 }
             }
@@ -127,21 +128,31 @@ impl SweepView<'_> {
             if phi > 0.0 {
                 donor[d] = l - 1;
             }
-            self.donor(donor, phi > 0.0, phi, out)
+            self.donor::<NM>(donor, phi > 0.0, phi, out)
+        }
+    }
+
+    /// [`Self::face_flux`] for the view's number of materials.
+    pub(crate) fn face_flux_any(&self, face: [usize; 3], out: &mut [f64]) {
+        match self.nm {
+            1 => self.face_flux::<1>(face, out),
+            2 => self.face_flux::<2>(face, out),
+            3 => self.face_flux::<3>(face, out),
+            _ => self.face_flux::<MAX_MATERIALS>(face, out),
         }
     }
 
     /// Inflow from outside a non-reflecting face: the boundary cell's own mixture, first order.
-    fn ghost(&self, ijk: [usize; 3], phi: f64, out: &mut [f64]) {
+    fn ghost<const NM: usize>(&self, ijk: [usize; 3], phi: f64, out: &mut [f64]) {
         let c = self.geo.cell(ijk);
-        let vtot = self.void[c] + (0..self.nm).map(|m| self.vol[m][c]).sum::<f64>();
+        let vtot = self.void[c] + (0..NM).map(|m| self.vol[m][c]).sum::<f64>();
         out[packed::PHI] = phi;
         if vtot.is_nan() || vtot <= 0.0 {
             out[packed::VOID] = phi;
             return;
         }
         out[packed::VOID] = phi * self.void[c] / vtot;
-        for m in 0..self.nm {
+        for m in 0..NM {
             let vm = self.vol[m][c];
             if vm <= 0.0 {
                 continue;
@@ -159,8 +170,8 @@ impl SweepView<'_> {
     }
 
     /// Outflow of the donor cell `ijk` through its upper (`upper`) or lower face.
-    fn donor(&self, ijk: [usize; 3], upper: bool, phi: f64, out: &mut [f64]) {
-        let (geo, d, nm) = (self.geo, self.d, self.nm);
+    fn donor<const NM: usize>(&self, ijk: [usize; 3], upper: bool, phi: f64, out: &mut [f64]) {
+        let (geo, d, nm) = (self.geo, self.d, NM);
         let c = geo.cell(ijk);
         let a = phi.abs();
         let sgn = phi.signum();
@@ -174,7 +185,7 @@ impl SweepView<'_> {
         let s = (a / vtot).min(1.0);
         let h = geo.size(ijk);
         let vg = h[0] * h[1] * h[2];
-        let mut fl = [0.0; MAX_MATERIALS];
+        let mut fl = [0.0; NM];
         for m in 0..nm {
             let vm = self.vol[m][c];
             if vm <= 0.0 {
@@ -335,8 +346,8 @@ impl SweepOut<'_> {
     /// New state of cell `ijk` from the records of its lower and upper faces along the
     /// sweep: conserved volumes and masses, specific quantities from the mass-weighted
     /// fluxes, clamped to the range of the cell and its two neighbours along the sweep.
-    fn update(&self, view: &SweepView, ijk: [usize; 3], lo: &[f64], hi: &[f64]) {
-        let (geo, d, nm) = (view.geo, view.d, view.nm);
+    fn update<const NM: usize>(&self, view: &SweepView, ijk: [usize; 3], lo: &[f64], hi: &[f64]) {
+        let (geo, d, nm) = (view.geo, view.d, NM);
         let c = geo.cell(ijk);
         // SAFETY (all writes below): cell c is updated by this task only.
         unsafe {
@@ -409,6 +420,43 @@ impl SweepOut<'_> {
             self.cmn.write(c, mt);
         }
     }
+}
+
+/// Pass C of a sweep: each task marches along the sweep axis over one sheet of lines (see
+/// [`sheets`]), holding the face records of the current row of faces and of the next, so
+/// every face is computed once and its donor's neighbours are still in cache.
+fn march<const NM: usize>(view: &SweepView, out: &SweepOut, faces: &mut [f64]) {
+    let (geo, d) = (view.geo, view.d);
+    let plen = packed::len(NM);
+    let n = geo.n;
+    let (width, tasks) = sheets(n, d);
+    faces[..tasks * 2 * width * plen]
+        .par_chunks_mut(2 * width * plen)
+        .enumerate()
+        .for_each(|(t, buf)| {
+            let (mut lo, mut hi) = buf.split_at_mut(width * plen);
+            let (ta, tb) = (t % n[1], t / n[1]);
+            let ijk = |x: usize, l: usize| -> [usize; 3] {
+                match d {
+                    0 => [l, ta, tb],
+                    1 => [x, l, t],
+                    _ => [x, t, l],
+                }
+            };
+            for (x, rec) in lo.chunks_exact_mut(plen).enumerate() {
+                view.face_flux::<NM>(ijk(x, 0), rec);
+            }
+            for l in 0..n[d] {
+                for (x, rec) in hi.chunks_exact_mut(plen).enumerate() {
+                    view.face_flux::<NM>(ijk(x, l + 1), rec);
+                }
+                for x in 0..width {
+                    let r = x * plen..(x + 1) * plen;
+                    out.update::<NM>(view, ijk(x, l), &lo[r.clone()], &hi[r]);
+                }
+                std::mem::swap(&mut lo, &mut hi);
+            }
+        });
 }
 
 /// Youngs' 27-cell gradient of `frac` at cell `ijk` (1/m), zero-gradient at the grid edges.
@@ -603,39 +651,14 @@ impl EulerSolver {
             cmn: Shared::new(&mut self.scratch.cell_mass_new),
             touched: Shared::new(&mut self.scratch.touched),
         };
-        // Each task marches along d over one sheet of lines (see `sheets`), holding the
-        // face records of the current row of faces and of the next: every face is
-        // computed once and its donor's neighbours are still in cache.
         let plen = packed::len(nm);
-        let n = geo.n;
-        let (width, tasks) = sheets(n, d);
-        self.scratch.faces[..tasks * 2 * width * plen]
-            .par_chunks_mut(2 * width * plen)
-            .enumerate()
-            .for_each(|(t, buf)| {
-                let (mut lo, mut hi) = buf.split_at_mut(width * plen);
-                let (ta, tb) = (t % n[1], t / n[1]);
-                let ijk = |x: usize, l: usize| -> [usize; 3] {
-                    match d {
-                        0 => [l, ta, tb],
-                        1 => [x, l, t],
-                        _ => [x, t, l],
-                    }
-                };
-                for (x, rec) in lo.chunks_exact_mut(plen).enumerate() {
-                    view.face_flux(ijk(x, 0), rec);
-                }
-                for l in 0..n[d] {
-                    for (x, rec) in hi.chunks_exact_mut(plen).enumerate() {
-                        view.face_flux(ijk(x, l + 1), rec);
-                    }
-                    for x in 0..width {
-                        let r = x * plen..(x + 1) * plen;
-                        out.update(&view, ijk(x, l), &lo[r.clone()], &hi[r]);
-                    }
-                    std::mem::swap(&mut lo, &mut hi);
-                }
-            });
+        let faces = &mut self.scratch.faces;
+        match nm {
+            1 => march::<1>(&view, &out, faces),
+            2 => march::<2>(&view, &out, faces),
+            3 => march::<3>(&view, &out, faces),
+            _ => march::<MAX_MATERIALS>(&view, &out, faces),
+        }
         // Boundary ledger: material leaving through the two end planes of this axis.
         for side in 0..2 {
             if matches!(
@@ -651,7 +674,7 @@ impl EulerSolver {
                     face[d1] = a;
                     face[d2] = b;
                     let mut f = [0.0; packed::MAX_LEN];
-                    view.face_flux(face, &mut f[..plen]);
+                    view.face_flux_any(face, &mut f[..plen]);
                     let sign = if side == 0 { -1.0 } else { 1.0 };
                     for m in 0..nm {
                         let o = packed::mat(m);
