@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
-use crate::par::{Shared, chunked_sum};
+use crate::par::{Shared, chunked_sum, par_rows};
 use crate::solver::{DIAG, EulerSolver, StableStep};
 use crate::state::{MAX_MATERIALS, SPECIFIC};
 use crate::van_leer::van_leer_slope;
@@ -232,7 +232,7 @@ impl SweepView<'_> {
         let stride = self.cell_s;
         let has_l = ijk[d] > 0;
         let has_r = ijk[d] + 1 < geo.n[d];
-        let xc = &geo.xc[d];
+        let inv_dxc = &geo.inv_dxc[d];
         let dir = if upper { 1.0 } else { -1.0 };
         for m in 0..nm {
             if fl[m] <= 0.0 {
@@ -253,10 +253,7 @@ impl SweepView<'_> {
                 None
             };
             let (inv_l, inv_r) = if nbrs.is_some() {
-                (
-                    1.0 / (xc[ijk[d]] - xc[ijk[d] - 1]),
-                    1.0 / (xc[ijk[d] + 1] - xc[ijk[d]]),
-                )
+                (inv_dxc[ijk[d]], inv_dxc[ijk[d] + 1])
             } else {
                 (0.0, 0.0)
             };
@@ -539,7 +536,6 @@ impl EulerSolver {
             self.ledger.boundary_impulse[i] += imp[i];
         }
         self.ledger.constraint_kinetic += imp[3];
-        self.refresh_coupling_fields();
         let ke1 = self.kinetic_energy();
         self.ledger.remap_kinetic_loss +=
             ke0 - ke1 - (self.ledger.outflow_kinetic - outflow_ke0) - imp[3];
@@ -700,18 +696,15 @@ impl EulerSolver {
         std::mem::swap(&mut self.scratch.void_vol, &mut self.scratch.next_void);
     }
 
-    /// Final fractions and densities from the remapped volumes and masses.
+    /// Final fractions and densities from the remapped volumes and masses, then `Σ φ_m`
+    /// and `Σ φ_m K_m` per cell for a coupling; resets the touched flags. One pass, row by row.
     fn finish_cells(&mut self) {
         let geo = &self.geo;
-        let nm = self.materials.len();
-        let rho0: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
-            if m < nm {
-                self.materials[m].density
-            } else {
-                1.0
-            }
-        });
-        let touched = &self.scratch.touched;
+        let mats = &self.materials;
+        let nm = mats.len();
+        let rho0: [f64; MAX_MATERIALS] =
+            std::array::from_fn(|m| if m < nm { mats[m].density } else { 1.0 });
+        let touched = Shared::new(&mut self.scratch.touched);
         let void_vol = &self.scratch.void_vol;
         let mut phi: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
         let mut rho: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
@@ -729,63 +722,49 @@ impl EulerSolver {
             vols[m] = &r.vol;
             masses[m] = &r.mass;
         }
-        self.cells
-            .void_fraction
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, vf)| {
-                if !touched[c] {
-                    return;
-                }
-                let ijk = geo.cell_ijk(c);
-                let v = geo.volume(ijk);
-                let vsum = void_vol[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
-                let mut sum_real = 0.0;
-                for m in 0..nm {
-                    let (pm, rm) = (phi[m].as_ref().unwrap(), rho[m].as_ref().unwrap());
-                    let (vm, mm) = (vols[m][c], masses[m][c]);
-                    // SAFETY: index c belongs to this task only.
-                    unsafe {
-                        if vsum > 0.0 && vm > 0.0 && mm > 0.0 {
-                            let f = vm / vsum;
-                            pm.write(c, f);
-                            rm.write(c, mm / (f * v));
-                            sum_real += f;
-                        } else {
-                            pm.write(c, 0.0);
-                            rm.write(c, rho0[m]);
+        let mf = Shared::new(&mut self.material_fraction);
+        let bk = Shared::new(&mut self.bulk_modulus);
+        let n = geo.n;
+        par_rows(&mut self.cells.void_fraction, n, |j, k, row| {
+            let first = n[0] * (j + n[1] * k);
+            for (i, vf) in row.iter_mut().enumerate() {
+                let c = first + i;
+                // SAFETY (all accesses below): cell c belongs to this row's task only.
+                unsafe {
+                    if touched.read(c) {
+                        let v = geo.h[0][i] * geo.h[1][j] * geo.h[2][k];
+                        let vsum = void_vol[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
+                        let mut sum_real = 0.0;
+                        for m in 0..nm {
+                            let (pm, rm) = (phi[m].as_ref().unwrap(), rho[m].as_ref().unwrap());
+                            let (vm, mm) = (vols[m][c], masses[m][c]);
+                            if vsum > 0.0 && vm > 0.0 && mm > 0.0 {
+                                let f = vm / vsum;
+                                pm.write(c, f);
+                                rm.write(c, mm / (f * v));
+                                sum_real += f;
+                            } else {
+                                pm.write(c, 0.0);
+                                rm.write(c, rho0[m]);
+                            }
+                        }
+                        *vf = (1.0 - sum_real).max(0.0);
+                        touched.write(c, false);
+                    }
+                    let mut s = 0.0;
+                    let mut kk = 0.0;
+                    for m in 0..nm {
+                        let p = phi[m].as_ref().unwrap().read(c);
+                        s += p;
+                        if p > 0.0 {
+                            let r = rho[m].as_ref().unwrap().read(c);
+                            kk += p * mats[m].eos.tangent_bulk_modulus(r / mats[m].density);
                         }
                     }
+                    mf.write(c, s);
+                    bk.write(c, kk);
                 }
-                *vf = (1.0 - sum_real).max(0.0);
-            });
-    }
-
-    /// Refresh `Σ φ_m` and `Σ φ_m K_m` per cell and reset the touched flags.
-    pub(crate) fn refresh_coupling_fields(&mut self) {
-        let cells = &self.cells;
-        let mats = &self.materials;
-        self.material_fraction
-            .par_iter_mut()
-            .zip(self.bulk_modulus.par_iter_mut())
-            .zip(self.scratch.touched.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, ((f, k), t))| {
-                *t = false;
-                let mut s = 0.0;
-                let mut kk = 0.0;
-                for (m, fm) in cells.materials.iter().enumerate() {
-                    let phi = fm.volume_fraction[c];
-                    s += phi;
-                    if phi > 0.0 {
-                        kk += phi
-                            * mats[m]
-                                .eos
-                                .tangent_bulk_modulus(fm.density[c] / mats[m].density);
-                    }
-                }
-                *f = s;
-                *k = kk;
-            });
+            }
+        });
     }
 }

@@ -17,6 +17,9 @@ pub(crate) struct Geometry {
     pub xc: [Vec<f64>; 3],
     /// Width of each node's control volume per axis: half the adjacent cells (m).
     pub hn: [Vec<f64>; 3],
+    /// `1 / (xc[i] − xc[i−1])` per axis, the inverse distance of cell centre `i` from the
+    /// one below (entry 0 unused) (1/m).
+    pub inv_dxc: [Vec<f64>; 3],
 }
 
 impl Geometry {
@@ -38,6 +41,12 @@ impl Geometry {
                 })
                 .collect::<Vec<_>>()
         });
+        let inv_dxc = std::array::from_fn(|d| {
+            let c: &Vec<f64> = &xc[d];
+            (0..c.len())
+                .map(|i| if i > 0 { 1.0 / (c[i] - c[i - 1]) } else { 0.0 })
+                .collect::<Vec<_>>()
+        });
         let n = grid.cells();
         let nn = grid.nodes();
         Geometry {
@@ -47,6 +56,7 @@ impl Geometry {
             h,
             xc,
             hn,
+            inv_dxc,
         }
     }
 

@@ -91,7 +91,6 @@ impl<T: Copy> Shared<'_, T> {
 /// Run `f(j, k, row)` for every x-row `(·, j, k)` of an array laid out x-fastest on a
 /// `n[0] × n[1] × n[2]` lattice (cells or nodes), in parallel, with `row` the row's
 /// `n[0]` entries: the loops inside run along x with no index division.
-#[allow(dead_code)] // kept until the kernels use it
 pub(crate) fn par_rows<T: Send>(
     out: &mut [T],
     n: [usize; 3],
