@@ -576,13 +576,14 @@ impl EulerSolver {
                     *cm = mt;
                 });
         }
-        // Pass B: Youngs planes in mixed cells.
+        // Pass B: Youngs planes in mixed cells. The donor reads a plane only where the
+        // fraction is in this open range, so the other cells' entries are left stale.
         for r in self.scratch.remap.iter_mut() {
             let frac = &r.frac;
             r.plane.par_iter_mut().enumerate().for_each(|(c, p)| {
                 let f = frac[c];
-                *p = [f64::NAN; 4];
                 if f > 0.0 && f < 1.0 - 1e-12 {
+                    *p = [f64::NAN; 4];
                     let ijk = geo.cell_ijk(c);
                     let g = youngs_gradient(geo, frac, ijk);
                     if let Some(pl) = Plane::for_fraction([-g[0], -g[1], -g[2]], f, geo.size(ijk)) {

@@ -54,7 +54,8 @@ pub(crate) struct RemapMaterial {
     pub next_q: [Vec<f64>; SPECIFIC],
     /// Current volume fraction in the sweep.
     pub frac: Vec<f64>,
-    /// PLIC plane per cell `[n0, n1, n2, alpha]`, NaN when not a reconstructed mixed cell.
+    /// PLIC plane per cell `[n0, n1, n2, alpha]`, NaN in a mixed cell with no plane; set
+    /// only in the cells that are mixed in the current sweep (stale elsewhere, never read).
     pub plane: Vec<[f64; 4]>,
     /// EOS pressure at the start of the Lagrangian phase (Pa).
     pub pressure: Vec<f64>,
