@@ -615,6 +615,15 @@ pub(crate) fn gather_node_mass(geo: &Geometry, cell_mass: &[f64], n: usize) -> f
 /// [`gather_node_mass`] of the node with indices `nijk`.
 #[inline]
 pub(crate) fn gather_node_mass_at(geo: &Geometry, cell_mass: &[f64], nijk: [usize; 3]) -> f64 {
+    if (0..3).all(|d| nijk[d] >= 1 && nijk[d] < geo.n[d]) {
+        // Interior node: the eight cells in the loop order below.
+        let (sy, sz) = (geo.n[0], geo.n[0] * geo.n[1]);
+        let c = geo.cell([nijk[0] - 1, nijk[1] - 1, nijk[2] - 1]);
+        let m = &cell_mass[c..=c + sz + sy + 1];
+        let s =
+            0.0 + m[0] + m[1] + m[sy] + m[sy + 1] + m[sz] + m[sz + 1] + m[sz + sy] + m[sz + sy + 1];
+        return 0.125 * s;
+    }
     let lo = [
         nijk[0].saturating_sub(1),
         nijk[1].saturating_sub(1),
