@@ -17,6 +17,9 @@ pub(crate) struct Geometry {
     pub xc: [Vec<f64>; 3],
     /// Width of each node's control volume per axis: half the adjacent cells (m).
     pub hn: [Vec<f64>; 3],
+    /// `V^{2/3}` of each cell (m²), the size factor of the hourglass coefficient: a power
+    /// per cell and step otherwise.
+    pub volume_two_thirds: Vec<f64>,
 }
 
 impl Geometry {
@@ -40,14 +43,19 @@ impl Geometry {
         });
         let n = grid.cells();
         let nn = grid.nodes();
-        Geometry {
+        let mut geo = Geometry {
             n,
             nn,
             x,
             h,
             xc,
             hn,
-        }
+            volume_two_thirds: Vec::new(),
+        };
+        geo.volume_two_thirds = (0..geo.cell_count())
+            .map(|c| geo.volume(geo.cell_ijk(c)).powf(2.0 / 3.0))
+            .collect();
+        geo
     }
 
     #[inline]

@@ -28,14 +28,27 @@
 //! resists the closing of void nor goes into tension by the opening of the cell.
 //! The cell stress is the volume-fraction average `σ = Σ φ_m (s_m − p_m I) − q I`.
 //! A material below `cutoff_fraction` carries no stress and keeps its state.
+//!
+//! # Loops
+//!
+//! Each pass runs in parallel over fixed chunks of [`CHUNK`] cells or nodes and walks its
+//! chunk x-row by x-row, so the neighbours of a point are offsets into a few rows and no
+//! index is divided per point. A pass sums its ledger terms per chunk in index order and
+//! then over the chunks in order, the summation of [`crate::par::chunked_sum`], so the
+//! totals do not depend on the number of threads. The per-chunk sums go to the first
+//! entries of `cell_diag` (cells: plastic, hourglass work) and of `partials` and
+//! `node_diag` (nodes: the velocity update's terms, the external impulse).
 
-use coldspray_material::{SymTensor, radial_return};
+use std::ops::Range;
+
+use coldspray_material::{Material, SymTensor, radial_return};
 use rayon::prelude::*;
 
-use crate::boundary::Boundary;
+use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
-use crate::par::{Shared, chunked_sum};
-use crate::solver::{CellForce, DIAG, EulerSolver, StableStep, norm, sound_speed};
+use crate::geometry::Geometry;
+use crate::par::{CHUNK, Shared};
+use crate::solver::{CellForce, DIAG, EulerSolver, StableStep, norm};
 use crate::state::MAX_MATERIALS;
 
 /// Corner signs `s_a = (2 b_x − 1, 2 b_y − 1, 2 b_z − 1)` of corner `a = b_x + 2 b_y + 4 b_z`.
@@ -63,6 +76,11 @@ struct CellOutcome {
 }
 
 impl CellOutcome {
+    const NONE: CellOutcome = CellOutcome {
+        stable: StableStep::NONE,
+        error: None,
+    };
+
     fn combine(a: CellOutcome, b: CellOutcome) -> CellOutcome {
         let error = match (a.error, b.error) {
             (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
@@ -73,6 +91,607 @@ impl CellOutcome {
             stable: a.stable.min(b.stable),
             error,
         }
+    }
+
+    fn failed(c: usize, e: EulerError) -> CellOutcome {
+        CellOutcome {
+            stable: StableStep::NONE,
+            error: Some((c, e)),
+        }
+    }
+}
+
+/// Moduli that [`Material`] computes with a division on every call, taken once per pass
+/// (by the same operations, so to the same bits).
+#[derive(Clone, Copy, Debug, Default)]
+struct Moduli {
+    /// Shear modulus `G` (Pa).
+    shear: f64,
+    /// `4G/3`, the shear part of the longitudinal modulus (Pa).
+    four_thirds_shear: f64,
+}
+
+impl Moduli {
+    fn of(m: &Material) -> Moduli {
+        let g = m.shear_modulus();
+        Moduli {
+            shear: g,
+            four_thirds_shear: 4.0 / 3.0 * g,
+        }
+    }
+
+    /// The moduli of each material, in index order.
+    fn all(mats: &[Material]) -> [Moduli; MAX_MATERIALS] {
+        std::array::from_fn(|m| mats.get(m).map(Moduli::of).unwrap_or_default())
+    }
+
+    /// [`crate::solver::sound_speed`] of material `m` at density `rho` (m/s).
+    #[inline]
+    fn sound_speed(&self, m: &Material, rho: f64) -> f64 {
+        let k = m.eos.tangent_bulk_modulus(rho / m.density);
+        ((k + self.four_thirds_shear) / rho).sqrt()
+    }
+}
+
+/// Walk the indices `range` of an x-fastest lattice of `n` points per axis in index order,
+/// one piece of an x-row at a time: `f(j, k, is, first)` with `is` the piece's x-indices
+/// and `first` the linear index of its first point.
+fn for_row_segments(
+    n: [usize; 3],
+    range: Range<usize>,
+    mut f: impl FnMut(usize, usize, Range<usize>, usize),
+) {
+    let mut first = range.start;
+    let mut i = first % n[0];
+    let (mut j, mut k) = ((first / n[0]) % n[1], first / n[0] / n[1]);
+    while first < range.end {
+        let len = (n[0] - i).min(range.end - first);
+        f(j, k, i..i + len, first);
+        first += len;
+        i = 0;
+        j += 1;
+        if j == n[1] {
+            j = 0;
+            k += 1;
+        }
+    }
+}
+
+/// Sum per-chunk partial sums in chunk order (the last step of `chunked_sum`).
+fn ordered_sum<const K: usize>(partials: &[[f64; K]]) -> [f64; K] {
+    let mut s = [0.0; K];
+    for p in partials {
+        for k in 0..K {
+            s[k] += p[k];
+        }
+    }
+    s
+}
+
+/// The node velocities of the four x-rows of nodes around the x-row of cells `(·, j, k)`:
+/// node row `(j + b_y, k + b_z)` at `b_y + 2 b_z`.
+struct NodeRows<'a>([&'a [[f64; 3]]; 4]);
+
+impl<'a> NodeRows<'a> {
+    fn new(geo: &Geometry, vel: &'a [[f64; 3]], j: usize, k: usize) -> Self {
+        let row = |r: usize| {
+            let base = geo.node([0, j + (r & 1), k + (r >> 1)]);
+            &vel[base..base + geo.nn[0]]
+        };
+        NodeRows([row(0), row(1), row(2), row(3)])
+    }
+
+    /// Velocities of the corners of cell `i` of the row by component, `v[d][a]` with the
+    /// corners `a` in the order of [`corner_signs`]: the loops over the corners vectorise.
+    #[inline]
+    fn corners(&self, i: usize) -> [[f64; 8]; 3] {
+        std::array::from_fn(|d| std::array::from_fn(|a| self.0[a >> 1][i + (a & 1)][d]))
+    }
+}
+
+/// The cell forces of the four x-rows of cells around the x-row of nodes `(·, j, k)`: cell
+/// row `(j − b_y, k − b_z)` at `r = b_y + 2 b_z` (absent outside the grid), with the
+/// widths of its cells for the face areas.
+struct CellRows<'a> {
+    rows: [Option<&'a [CellForce]>; 4],
+    /// y and z widths of the cells of each row, and their product, the x-face area (m, m²).
+    hy: [f64; 4],
+    hz: [f64; 4],
+    area_x: [f64; 4],
+    /// x widths of the cells (m).
+    hx: &'a [f64],
+}
+
+impl<'a> CellRows<'a> {
+    fn new(geo: &'a Geometry, force: &'a [CellForce], j: usize, k: usize) -> Self {
+        let mut out = CellRows {
+            rows: [None; 4],
+            hy: [0.0; 4],
+            hz: [0.0; 4],
+            area_x: [0.0; 4],
+            hx: &geo.h[0],
+        };
+        for r in 0..4 {
+            let (by, bz) = (r & 1, r >> 1);
+            if j < by || j - by >= geo.n[1] || k < bz || k - bz >= geo.n[2] {
+                continue;
+            }
+            let (cj, ck) = (j - by, k - bz);
+            let base = geo.cell([0, cj, ck]);
+            out.rows[r] = Some(&force[base..base + geo.n[0]]);
+            out.hy[r] = geo.h[1][cj];
+            out.hz[r] = geo.h[2][ck];
+            out.area_x[r] = out.hy[r] * out.hz[r];
+        }
+        out
+    }
+
+    /// Add to `f` the forces on node `i` of the row from the cells around it, in the order
+    /// of the node's corner index in them (`A` is the corner index, a constant so that the
+    /// signs fold away).
+    #[inline(always)]
+    fn add_corner<const A: usize>(&self, i: usize, f: &mut [f64; 3]) {
+        let (bx, r) = (A & 1, A >> 1);
+        let Some(row) = self.rows[r] else { return };
+        let Some(ci) = i.checked_sub(bx).filter(|&ci| ci < row.len()) else {
+            return;
+        };
+        let area = [
+            self.area_x[r],
+            self.hx[ci] * self.hz[r],
+            self.hx[ci] * self.hy[r],
+        ];
+        let fa = corner_force(&row[ci], area, A);
+        for d in 0..3 {
+            f[d] += fa[d];
+        }
+    }
+
+    /// Add to `f` the forces on node `i` of the row from all the cells around it.
+    #[inline]
+    fn add_forces(&self, i: usize, f: &mut [f64; 3]) {
+        self.add_corner::<0>(i, f);
+        self.add_corner::<1>(i, f);
+        self.add_corner::<2>(i, f);
+        self.add_corner::<3>(i, f);
+        self.add_corner::<4>(i, f);
+        self.add_corner::<5>(i, f);
+        self.add_corner::<6>(i, f);
+        self.add_corner::<7>(i, f);
+    }
+}
+
+/// Force of one cell on its corner `a`: a quarter of the traction on each face through
+/// the corner, and the hourglass resistance (face areas `area`, m²).
+#[inline(always)]
+fn corner_force(cf: &CellForce, area: [f64; 3], a: usize) -> [f64; 3] {
+    let s = corner_signs(a);
+    let g = hourglass_vector(a);
+    let sg = &cf.stress;
+    let rows = [
+        [sg[0], sg[3], sg[5]],
+        [sg[3], sg[1], sg[4]],
+        [sg[5], sg[4], sg[2]],
+    ];
+    std::array::from_fn(|i| {
+        let mut fi = -0.25
+            * (rows[i][0] * area[0] * s[0]
+                + rows[i][1] * area[1] * s[1]
+                + rows[i][2] * area[2] * s[2]);
+        for al in 0..4 {
+            fi -= cf.hourglass[al][i] * g[al];
+        }
+        fi
+    })
+}
+
+/// Dashpot coefficients (N·s/m) per component of the node at `nijk` from the
+/// non-reflecting faces it lies on: a quarter of each adjacent cell's face area times its
+/// impedance (normal: `ρ c_p`, tangential: `ρ c_s`).
+fn dashpots(geo: &Geometry, bnd: &Boundaries, force: &[CellForce], nijk: [usize; 3]) -> [f64; 3] {
+    let around = geo.node_cells(nijk);
+    let mut damp = [0.0; 3];
+    for d in 0..3 {
+        for side in 0..2 {
+            let on = if side == 0 {
+                nijk[d] == 0
+            } else {
+                nijk[d] == geo.nn[d] - 1
+            };
+            if !on || bnd.face(d, side) != Boundary::NonReflecting {
+                continue;
+            }
+            for &(c, _) in around.iter().flatten() {
+                let h = geo.size(geo.cell_ijk(c));
+                let a = h[0] * h[1] * h[2] / h[d] * 0.25;
+                let z = force[c].impedance;
+                for (i, dmp) in damp.iter_mut().enumerate() {
+                    *dmp += a * if i == d { z[0] } else { z[1] };
+                }
+            }
+        }
+    }
+    damp
+}
+
+/// What the velocity update of one node reads.
+struct NodeInput {
+    mass: f64,
+    cutoff: f64,
+    velocity: [f64; 3],
+    /// Total force, external force (N).
+    force: [f64; 3],
+    external: [f64; 3],
+    damp: [f64; 3],
+    constraint: [bool; 3],
+}
+
+/// Velocity update of one node with implicit dashpots and the constraints. Returns the new
+/// velocity and the ledger terms: external work, boundary work, boundary impulse (3),
+/// momentum of an empty node (3), work of the constraint reactions.
+#[inline]
+fn velocity_update(n: &NodeInput, dt_v: f64) -> ([f64; 3], [f64; DIAG]) {
+    let (m, v, f) = (n.mass, n.velocity, n.force);
+    let mut out = [0.0; DIAG];
+    let mut nv = [0.0; 3];
+    if m < n.cutoff {
+        for i in 0..3 {
+            out[5 + i] = m * v[i] + dt_v * f[i];
+        }
+    } else {
+        for i in 0..3 {
+            let k = 0.5 * n.damp[i] * dt_v;
+            nv[i] = (v[i] * (m - k) + dt_v * f[i]) / (m + k);
+            let mean = 0.5 * (v[i] + nv[i]);
+            let imp = -n.damp[i] * mean * dt_v;
+            out[2 + i] += imp;
+            out[1] += imp * mean;
+            if n.constraint[i] {
+                out[2 + i] -= m * nv[i];
+                // Work of the reaction: impulse times the mean of the old and new velocity.
+                out[8] += 0.5 * m * nv[i] * v[i];
+                nv[i] = 0.0;
+            }
+        }
+        for i in 0..3 {
+            out[0] += n.external[i] * 0.5 * (v[i] + nv[i]) * dt_v;
+        }
+    }
+    (nv, out)
+}
+
+/// Raw views of one material's fields for the stress update: each task touches only its
+/// own cells.
+#[derive(Clone, Copy)]
+struct Fields<'a> {
+    phi: Shared<'a, f64>,
+    rho: Shared<'a, f64>,
+    e: Shared<'a, f64>,
+    ep: Shared<'a, f64>,
+    t: Shared<'a, f64>,
+    s: [Shared<'a, f64>; 6],
+    vol: Shared<'a, f64>,
+    mass: Shared<'a, f64>,
+    p: &'a [f64],
+}
+
+/// Everything the stress update of a cell reads and writes besides the node velocities.
+struct StressKernel<'a> {
+    mats: &'a [Material],
+    moduli: [Moduli; MAX_MATERIALS],
+    fields: [Fields<'a>; MAX_MATERIALS],
+    nm: usize,
+    st: crate::settings::EulerSettings,
+    dt: f64,
+    void_frac: &'a [f64],
+    void_vol: Shared<'a, f64>,
+    qv: Shared<'a, f64>,
+    touched: Shared<'a, bool>,
+}
+
+/// Velocity gradient `L_ij = Σ_a v_a^i s_a^j / (4 h_j)` of a cell with corner velocities
+/// `v[i][a]` and widths `h`. The quotient is taken before the sign, `(v / 4h) s`, the
+/// same number as `v s / 4h` since `s = ±1`.
+#[inline]
+fn velocity_gradient(v: &[[f64; 8]; 3], h: [f64; 3]) -> [[f64; 3]; 3] {
+    let mut l = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            l[i][j] = gradient_entry(&v[i], 4.0 * h[j], j);
+        }
+    }
+    l
+}
+
+/// One entry `Σ_a (v_a / d) s_a^j` of the velocity gradient, summed over the corners in order.
+#[inline(always)]
+fn gradient_entry(v: &[f64; 8], d: f64, j: usize) -> f64 {
+    let q: [f64; 8] = std::array::from_fn(|a| v[a] / d);
+    let mut l = 0.0;
+    for (a, qa) in q.iter().enumerate() {
+        l += qa * corner_signs(a)[j];
+    }
+    l
+}
+
+/// The divergence `L_00 + L_11 + L_22` alone, summed as in [`velocity_gradient`].
+#[inline]
+fn velocity_divergence(v: &[[f64; 8]; 3], h: [f64; 3]) -> f64 {
+    let l: [f64; 3] = std::array::from_fn(|i| gradient_entry(&v[i], 4.0 * h[i], i));
+    l[0] + l[1] + l[2]
+}
+
+/// Largest corner speed `max_a |v_a|` of a cell with corner velocities `v[i][a]`.
+#[inline]
+fn max_speed(v: &[[f64; 8]; 3]) -> f64 {
+    let speed: [f64; 8] = std::array::from_fn(|a| norm([v[0][a], v[1][a], v[2][a]]));
+    speed.iter().fold(0.0, |x, &s| x.max(s))
+}
+
+impl StressKernel<'_> {
+    /// Stress update of cell `c` (widths `h`, corner velocities `v`). Returns its outcome
+    /// and its plastic work (J).
+    fn cell(&self, c: usize, h: [f64; 3], v: &[[f64; 8]; 3]) -> (CellOutcome, f64) {
+        let (nm, fields, dt) = (self.nm, &self.fields, self.dt);
+        let v_cell = h[0] * h[1] * h[2];
+        // SAFETY (all reads/writes below): index c belongs to this task only.
+        let phi: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
+            if m < nm {
+                unsafe { fields[m].phi.read(c) }
+            } else {
+                0.0
+            }
+        });
+        if !phi.iter().any(|&p| p > 0.0) {
+            // Void: only the volume change matters.
+            let jac = 1.0 + dt * velocity_divergence(v, h);
+            unsafe {
+                self.void_vol.write(c, (v_cell * jac).max(0.0));
+                self.qv.write(c, 0.0);
+                self.touched.write(c, jac != 1.0);
+                for f in fields.iter().take(nm) {
+                    f.vol.write(c, 0.0);
+                    f.mass.write(c, 0.0);
+                }
+            }
+            return (CellOutcome::NONE, 0.0);
+        }
+        let l = velocity_gradient(v, h);
+        let div = l[0][0] + l[1][1] + l[2][2];
+        let jac = 1.0 + dt * div;
+        if jac.is_nan() || jac <= 0.0 {
+            let e = EulerError::InvertedCell {
+                cell: c,
+                jacobian: jac,
+            };
+            return (CellOutcome::failed(c, e), 0.0);
+        }
+        let vmax = max_speed(v);
+        let rho: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
+            if m < nm {
+                unsafe { fields[m].rho.read(c) }
+            } else {
+                0.0
+            }
+        });
+        let eps = self.st.cutoff_fraction;
+        let active: [bool; MAX_MATERIALS] = std::array::from_fn(|m| m < nm && phi[m] >= eps);
+        let vm: [f64; MAX_MATERIALS] = std::array::from_fn(|m| phi[m] * v_cell);
+        let r = self.volume_ratios(c, v_cell, jac, &active, &vm, &rho);
+        let d_dev = {
+            let m3 = div / 3.0;
+            SymTensor([
+                l[0][0] - m3,
+                l[1][1] - m3,
+                l[2][2] - m3,
+                0.5 * (l[0][1] + l[1][0]),
+                0.5 * (l[1][2] + l[2][1]),
+                0.5 * (l[2][0] + l[0][2]),
+            ])
+        };
+        let w = [
+            [0.0, 0.5 * (l[0][1] - l[1][0]), 0.5 * (l[0][2] - l[2][0])],
+            [0.5 * (l[1][0] - l[0][1]), 0.0, 0.5 * (l[1][2] - l[2][1])],
+            [0.5 * (l[2][0] - l[0][2]), 0.5 * (l[2][1] - l[1][2]), 0.0],
+        ];
+        let ell = h[0].min(h[1]).min(h[2]);
+        let mut v_new_sum = 0.0;
+        let mut q_sum = 0.0;
+        let mut wp_sum = 0.0;
+        let mut changed = jac != 1.0;
+        let mut outcome = CellOutcome::NONE;
+        for m in 0..nm {
+            let f = &fields[m];
+            let v_new = vm[m] * r[m];
+            v_new_sum += v_new;
+            unsafe {
+                f.vol.write(c, v_new);
+                f.mass.write(c, rho[m] * vm[m]);
+            }
+            if !active[m] {
+                continue;
+            }
+            if r[m] != 1.0 {
+                changed = true;
+            }
+            let st = &self.st;
+            let mat = &self.mats[m];
+            let rho_new = rho[m] / r[m];
+            let dev = d_dev.0;
+            let strain_zero = r[m] == 1.0
+                && dev.iter().all(|&x| x == 0.0)
+                && w.iter().flatten().all(|&x| x == 0.0);
+            let cs = self.moduli[m].sound_speed(mat, rho_new);
+            let ev = r[m] - 1.0;
+            let evr = ev / dt;
+            let q = if evr < 0.0 {
+                rho_new
+                    * ell
+                    * (st.quadratic_viscosity * ell * evr * evr - st.linear_viscosity * cs * evr)
+            } else {
+                0.0
+            };
+            if !strain_zero {
+                match self.material_update(c, m, &d_dev, &w, rho[m], rho_new, q, ev) {
+                    Ok(wp) => wp_sum += wp * v_new,
+                    Err(e) => return (CellOutcome::failed(c, e), 0.0),
+                }
+            }
+            q_sum += q * v_new;
+            // Stable step with the bulk viscosity (LS-DYNA form).
+            let qq = if evr < 0.0 {
+                st.linear_viscosity * cs + st.quadratic_viscosity * ell * (-evr)
+            } else {
+                0.0
+            };
+            let dtc = st.cfl * ell / ((qq * qq + cs * cs).sqrt() + qq + vmax);
+            outcome.stable = outcome.stable.min(StableStep { dt: dtc, cell: c });
+        }
+        let v_lag = v_cell * jac;
+        unsafe {
+            self.void_vol.write(c, (v_lag - v_new_sum).max(0.0));
+            self.qv.write(c, q_sum / v_lag);
+            self.touched.write(c, changed);
+        }
+        (outcome, wp_sum)
+    }
+
+    /// Volumetric closure of cell `c`: the ratios `r_m = V_m' / V_m` of the materials.
+    fn volume_ratios(
+        &self,
+        c: usize,
+        v_cell: f64,
+        jac: f64,
+        active: &[bool; MAX_MATERIALS],
+        vm: &[f64; MAX_MATERIALS],
+        rho: &[f64; MAX_MATERIALS],
+    ) -> [f64; MAX_MATERIALS] {
+        let (nm, eps) = (self.nm, self.st.cutoff_fraction);
+        let v_active: f64 = (0..nm).filter(|&m| active[m]).map(|m| vm[m]).sum();
+        let v_void = self.void_frac[c] * v_cell;
+        let dv = v_cell * (jac - 1.0);
+        let mut r = [1.0; MAX_MATERIALS];
+        if v_void > eps * v_cell {
+            if v_active > 0.0 {
+                if dv <= 0.0 {
+                    let rem = dv - dv.max(-v_void);
+                    for m in 0..nm {
+                        if active[m] {
+                            r[m] = 1.0 + rem / v_active;
+                        }
+                    }
+                } else {
+                    for m in 0..nm {
+                        if active[m] {
+                            let share = dv * vm[m] / v_active;
+                            let cap = (vm[m] * (rho[m] / self.mats[m].density - 1.0)).max(0.0);
+                            r[m] = 1.0 + share.min(cap) / vm[m];
+                        }
+                    }
+                }
+            }
+        } else {
+            r = [jac; MAX_MATERIALS];
+        }
+        r
+    }
+
+    /// Jaumann rotation, radial return, energy and temperature of material `m` in cell `c`
+    /// (density `rho` to `rho_new`, bulk viscosity `q`, volumetric strain `ev`). Writes its
+    /// new state and returns its plastic work per volume (J/m³).
+    #[allow(clippy::too_many_arguments)]
+    fn material_update(
+        &self,
+        c: usize,
+        m: usize,
+        d_dev: &SymTensor,
+        w: &[[f64; 3]; 3],
+        rho: f64,
+        rho_new: f64,
+        q: f64,
+        ev: f64,
+    ) -> Result<f64, EulerError> {
+        let (f, mat, dt) = (&self.fields[m], &self.mats[m], self.dt);
+        let dev = d_dev.0;
+        // SAFETY (all reads/writes below): index c belongs to this task only.
+        let s_old = SymTensor(std::array::from_fn(|k| unsafe { f.s[k].read(c) }));
+        let e_old = unsafe { f.e.read(c) };
+        let ep_old = unsafe { f.ep.read(c) };
+        let t_old = unsafe { f.t.read(c) };
+        let p_old = f.p[c];
+        // Jaumann rotation s + dt (W s − s W).
+        let sm = [
+            [s_old.0[0], s_old.0[3], s_old.0[5]],
+            [s_old.0[3], s_old.0[1], s_old.0[4]],
+            [s_old.0[5], s_old.0[4], s_old.0[2]],
+        ];
+        let mut rot = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let mut x = 0.0;
+                for k in 0..3 {
+                    x += w[i][k] * sm[k][j] - sm[i][k] * w[k][j];
+                }
+                rot[i][j] = sm[i][j] + dt * x;
+            }
+        }
+        let g = self.moduli[m].shear;
+        let trial = SymTensor([
+            rot[0][0] + 2.0 * g * dt * dev[0],
+            rot[1][1] + 2.0 * g * dt * dev[1],
+            rot[2][2] + 2.0 * g * dt * dev[2],
+            0.5 * (rot[0][1] + rot[1][0]) + 2.0 * g * dt * dev[3],
+            0.5 * (rot[1][2] + rot[2][1]) + 2.0 * g * dt * dev[4],
+            0.5 * (rot[2][0] + rot[0][2]) + 2.0 * g * dt * dev[5],
+        ]);
+        let rr = radial_return(&mat.hardening, trial, g, ep_old, t_old, dt);
+        let s_new = rr.deviatoric_stress;
+        let dw_dev = 0.5 * (s_old + s_new).dot(d_dev) * dt;
+        let rho_mid = 0.5 * (rho + rho_new);
+        let e_pred = e_old + (dw_dev - (p_old + q) * ev) / rho_mid;
+        let p_new = mat
+            .eos
+            .pressure(rho_new / mat.density, mat.density * e_pred);
+        let e_new = e_old + (dw_dev - (0.5 * (p_old + p_new) + q) * ev) / rho_mid;
+        let t_new = if rr.plastic_work > 0.0 {
+            mat.specific_heat.heat(
+                t_old,
+                mat.inelastic_heat_fraction * rr.plastic_work / rho_new,
+            )
+        } else {
+            t_old
+        };
+        if rho_new.is_nan() || rho_new <= 0.0 {
+            return Err(EulerError::NonPositiveDensity {
+                cell: c,
+                material: m,
+                density: rho_new,
+            });
+        }
+        for (field, ok) in [
+            ("deviatoric stress", s_new.is_finite()),
+            ("internal energy", e_new.is_finite()),
+            ("temperature", t_new.is_finite()),
+            ("density", rho_new.is_finite()),
+        ] {
+            if !ok {
+                return Err(EulerError::NonFinite {
+                    cell: c,
+                    material: m,
+                    field,
+                });
+            }
+        }
+        unsafe {
+            for k in 0..6 {
+                f.s[k].write(c, s_new.0[k]);
+            }
+            f.e.write(c, e_new);
+            f.ep.write(c, ep_old + rr.plastic_increment);
+            f.t.write(c, t_new);
+            f.rho.write(c, rho_new);
+        }
+        Ok(rr.plastic_work)
     }
 }
 
@@ -94,30 +713,25 @@ impl EulerSolver {
         } else {
             0.5 * (self.previous_dt + dt)
         };
-        self.cell_forces(dt_v);
-        self.ledger.hourglass_work +=
-            chunked_sum(self.geo.cell_count(), &mut self.scratch.partials2, |c| {
-                [self.scratch.cell_diag[c][1], 0.0]
-            })[0];
+        self.ledger.hourglass_work += self.cell_forces(dt_v);
         self.node_update(dt_v);
-        let out = self.stress_update(dt);
+        let (out, plastic_work) = self.stress_update(dt);
         if let Some((_, e)) = out.error {
             return Err(e);
         }
-        self.ledger.plastic_work +=
-            chunked_sum(self.geo.cell_count(), &mut self.scratch.partials2, |c| {
-                [self.scratch.cell_diag[c][0], 0.0]
-            })[0];
+        self.ledger.plastic_work += plastic_work;
         self.pending = Some(dt);
         self.last_stable = out.stable;
         Ok(out.stable)
     }
 
-    /// Pass 1: EOS pressures, cell stresses and hourglass resistances at `t`.
-    fn cell_forces(&mut self, dt_v: f64) {
+    /// Pass 1: EOS pressures, cell stresses and hourglass resistances at `t`. Returns the
+    /// hourglass work over the step `dt_v` (J).
+    fn cell_forces(&mut self, dt_v: f64) -> f64 {
         let geo = &self.geo;
         let cells = &self.cells;
         let mats = &self.materials;
+        let moduli = Moduli::all(mats);
         let vel = &self.nodes.velocity;
         let eps = self.settings.cutoff_fraction;
         let kappa = self.settings.hourglass;
@@ -126,74 +740,78 @@ impl EulerSolver {
         for (m, r) in self.scratch.remap.iter_mut().enumerate() {
             press[m] = Some(Shared::new(&mut r.pressure));
         }
+        // Volume-fraction weighted stress and impedances of cell c; stores the pressures.
+        let mixture = |c: usize| {
+            let mut sig = [0.0; 6];
+            let mut zp = 0.0;
+            let mut zs = 0.0;
+            for m in 0..nm {
+                let f = &cells.materials[m];
+                let phi = f.volume_fraction[c];
+                let mut p = 0.0;
+                if phi >= eps {
+                    let mat = &mats[m];
+                    let rho = f.density[c];
+                    p = mat
+                        .eos
+                        .pressure(rho / mat.density, mat.density * f.energy[c]);
+                    for (k, s) in sig.iter_mut().enumerate() {
+                        *s += phi * f.stress[k][c];
+                    }
+                    for s in sig.iter_mut().take(3) {
+                        *s -= phi * p;
+                    }
+                    zp += phi * rho * moduli[m].sound_speed(mat, rho);
+                    zs += phi * (rho * moduli[m].shear).sqrt();
+                }
+                // SAFETY: index c is written by this task only.
+                unsafe { press[m].as_ref().unwrap().write(c, p) };
+            }
+            let q = cells.viscous_pressure[c];
+            for s in sig.iter_mut().take(3) {
+                *s -= q;
+            }
+            (sig, [zp, zs])
+        };
+        let nc = geo.cell_count();
         self.scratch
             .force
-            .par_iter_mut()
+            .par_chunks_mut(CHUNK)
             .zip(self.scratch.cell_diag.par_iter_mut())
             .enumerate()
-            .for_each(|(c, (cf, diag))| {
-                let ijk = geo.cell_ijk(c);
-                let mut sig = [0.0; 6];
-                let mut zp = 0.0;
-                let mut zs = 0.0;
-                for m in 0..nm {
-                    let f = &cells.materials[m];
-                    let phi = f.volume_fraction[c];
-                    let mut p = 0.0;
-                    if phi >= eps {
-                        let mat = &mats[m];
-                        let rho = f.density[c];
-                        p = mat
-                            .eos
-                            .pressure(rho / mat.density, mat.density * f.energy[c]);
-                        for (k, s) in sig.iter_mut().enumerate() {
-                            *s += phi * f.stress[k][c];
+            .for_each(|(ch, (forces, partial))| {
+                let start = ch * CHUNK;
+                let mut work = 0.0;
+                for_row_segments(geo.n, start..start + forces.len(), |j, k, is, first| {
+                    let nodes = NodeRows::new(geo, vel, j, k);
+                    for (i, c) in is.zip(first..) {
+                        let (stress, impedance) = mixture(c);
+                        let mut hourglass = [[0.0; 3]; 4];
+                        let mut power = 0.0;
+                        if impedance[0] > 0.0 && kappa > 0.0 {
+                            let coef = kappa * impedance[0] * geo.volume_two_thirds[c] / 4.0;
+                            (hourglass, power) = hourglass_resistance(&nodes.corners(i), coef);
                         }
-                        for s in sig.iter_mut().take(3) {
-                            *s -= phi * p;
-                        }
-                        zp += phi * rho * sound_speed(mat, rho);
-                        zs += phi * (rho * mat.shear_modulus()).sqrt();
+                        forces[c - start] = CellForce {
+                            stress,
+                            hourglass,
+                            impedance,
+                        };
+                        work += power * dt_v;
                     }
-                    // SAFETY: index c is written by this task only.
-                    unsafe { press[m].as_ref().unwrap().write(c, p) };
-                }
-                let q = cells.viscous_pressure[c];
-                for s in sig.iter_mut().take(3) {
-                    *s -= q;
-                }
-                let mut hg = [[0.0; 3]; 4];
-                let mut power = 0.0;
-                if zp > 0.0 && kappa > 0.0 {
-                    let corners = geo.corners(ijk);
-                    let mut h = [[0.0; 3]; 4];
-                    for (a, &n) in corners.iter().enumerate() {
-                        let g = hourglass_vector(a);
-                        let v = vel[n];
-                        for al in 0..4 {
-                            for i in 0..3 {
-                                h[al][i] += 0.125 * g[al] * v[i];
-                            }
-                        }
-                    }
-                    let coef = kappa * zp * geo.volume(ijk).powf(2.0 / 3.0) / 4.0;
-                    for al in 0..4 {
-                        for i in 0..3 {
-                            hg[al][i] = coef * h[al][i];
-                            power += 8.0 * coef * h[al][i] * h[al][i];
-                        }
-                    }
-                }
-                *cf = CellForce {
-                    stress: sig,
-                    hourglass: hg,
-                    impedance: [zp, zs],
-                };
-                diag[1] = power * dt_v;
+                });
+                partial[1] = work;
             });
+        let chunks = nc.div_ceil(CHUNK);
+        let mut work = 0.0;
+        for p in &self.scratch.cell_diag[..chunks] {
+            work += p[1];
+        }
+        work
     }
 
-    /// Pass 2: nodal forces gathered from the cells, velocity update, dashpots, constraints.
+    /// Pass 2: nodal forces gathered from the cells, velocity update, dashpots,
+    /// constraints; records the ledger terms and zeroes the external forces.
     fn node_update(&mut self, dt_v: f64) {
         let geo = &self.geo;
         let force = &self.scratch.force;
@@ -202,111 +820,63 @@ impl EulerSolver {
         let constraint = &self.constraint;
         let mass = &self.nodes.mass;
         let vel = &self.nodes.velocity;
-        let ext = &self.nodes.external_force;
+        let nn = geo.nn;
+        let absorbing = |d: usize, side: usize| bnd.face(d, side) == Boundary::NonReflecting;
         self.scratch
             .next_velocity
-            .par_iter_mut()
+            .par_chunks_mut(CHUNK)
+            .zip(self.nodes.external_force.par_chunks_mut(CHUNK))
+            .zip(self.scratch.partials.par_iter_mut())
             .zip(self.scratch.node_diag.par_iter_mut())
             .enumerate()
-            .for_each(|(n, (vn, diag))| {
-                let nijk = geo.node_ijk(n);
-                let around = geo.node_cells(nijk);
-                let mut f = ext[n];
-                for &(c, a) in around.iter().flatten() {
-                    let ijk = geo.cell_ijk(c);
-                    let h = geo.size(ijk);
-                    let area = [h[1] * h[2], h[0] * h[2], h[0] * h[1]];
-                    let s = corner_signs(a);
-                    let cf = &force[c];
-                    let sg = &cf.stress;
-                    let rows = [
-                        [sg[0], sg[3], sg[5]],
-                        [sg[3], sg[1], sg[4]],
-                        [sg[5], sg[4], sg[2]],
-                    ];
-                    let g = hourglass_vector(a);
-                    for i in 0..3 {
-                        let mut fi = -0.25
-                            * (rows[i][0] * area[0] * s[0]
-                                + rows[i][1] * area[1] * s[1]
-                                + rows[i][2] * area[2] * s[2]);
-                        for al in 0..4 {
-                            fi -= cf.hourglass[al][i] * g[al];
-                        }
-                        f[i] += fi;
-                    }
-                }
-                // Dashpot coefficients (N·s/m) per component from the non-reflecting faces.
-                let mut damp = [0.0; 3];
-                for d in 0..3 {
-                    for side in 0..2 {
-                        let on = if side == 0 {
-                            nijk[d] == 0
-                        } else {
-                            nijk[d] == geo.nn[d] - 1
+            .for_each(|(ch, (((next, ext), sums), impulse))| {
+                let start = ch * CHUNK;
+                let mut s = [0.0; DIAG];
+                let mut e = [0.0; DIAG];
+                for_row_segments(nn, start..start + next.len(), |j, k, is, first| {
+                    let around = CellRows::new(geo, force, j, k);
+                    // Only nodes on a non-reflecting face have dashpots.
+                    let row_damped = (j == 0 && absorbing(1, 0))
+                        || (j == nn[1] - 1 && absorbing(1, 1))
+                        || (k == 0 && absorbing(2, 0))
+                        || (k == nn[2] - 1 && absorbing(2, 1));
+                    for (i, n) in is.zip(first..) {
+                        let external = ext[n - start];
+                        let mut f = external;
+                        around.add_forces(i, &mut f);
+                        let damped = row_damped
+                            || (i == 0 && absorbing(0, 0))
+                            || (i == nn[0] - 1 && absorbing(0, 1));
+                        let node = NodeInput {
+                            mass: mass[n],
+                            cutoff: cutoff[n],
+                            velocity: vel[n],
+                            force: f,
+                            external,
+                            damp: if damped {
+                                dashpots(geo, bnd, force, [i, j, k])
+                            } else {
+                                [0.0; 3]
+                            },
+                            constraint: constraint[n],
                         };
-                        if !on || bnd.face(d, side) != Boundary::NonReflecting {
-                            continue;
+                        let (nv, out) = velocity_update(&node, dt_v);
+                        next[n - start] = nv;
+                        for q in 0..DIAG {
+                            s[q] += out[q];
                         }
-                        for &(c, _) in around.iter().flatten() {
-                            let ijk = geo.cell_ijk(c);
-                            let h = geo.size(ijk);
-                            let a = h[0] * h[1] * h[2] / h[d] * 0.25;
-                            let z = force[c].impedance;
-                            for (i, dmp) in damp.iter_mut().enumerate() {
-                                *dmp += a * if i == d { z[0] } else { z[1] };
-                            }
+                        for q in 0..3 {
+                            e[q] += external[q] * dt_v;
                         }
+                        ext[n - start] = [0.0; 3];
                     }
-                }
-                let m = mass[n];
-                let v = vel[n];
-                let mut out = [0.0; DIAG];
-                let mut nv = [0.0; 3];
-                if m < cutoff[n] {
-                    for i in 0..3 {
-                        out[5 + i] = m * v[i] + dt_v * f[i];
-                    }
-                } else {
-                    for i in 0..3 {
-                        let k = 0.5 * damp[i] * dt_v;
-                        nv[i] = (v[i] * (m - k) + dt_v * f[i]) / (m + k);
-                        let mean = 0.5 * (v[i] + nv[i]);
-                        let imp = -damp[i] * mean * dt_v;
-                        out[2 + i] += imp;
-                        out[1] += imp * mean;
-                        if constraint[n][i] {
-                            out[2 + i] -= m * nv[i];
-                            // Work of the reaction: impulse times the mean of the old and new velocity.
-                            out[8] += 0.5 * m * nv[i] * v[i];
-                            nv[i] = 0.0;
-                        }
-                    }
-                    for i in 0..3 {
-                        out[0] += ext[n][i] * 0.5 * (v[i] + nv[i]) * dt_v;
-                    }
-                }
-                *vn = nv;
-                *diag = out;
+                });
+                *sums = s;
+                *impulse = e;
             });
-        let s = chunked_sum(geo.node_count(), &mut self.scratch.partials, |n| {
-            self.scratch.node_diag[n]
-        });
-        let e = chunked_sum(geo.node_count(), &mut self.scratch.partials, |n| {
-            let f = ext[n];
-            [
-                f[0] * dt_v,
-                f[1] * dt_v,
-                f[2] * dt_v,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ]
-        });
+        let chunks = geo.node_count().div_ceil(CHUNK);
+        let s = ordered_sum(&self.scratch.partials[..chunks]);
+        let e = ordered_sum(&self.scratch.node_diag[..chunks]);
         let l = &mut self.ledger;
         l.external_work += s[0];
         l.boundary_work += s[1];
@@ -317,35 +887,15 @@ impl EulerSolver {
             l.external_impulse[i] += e[i];
         }
         std::mem::swap(&mut self.nodes.velocity, &mut self.scratch.next_velocity);
-        self.nodes
-            .external_force
-            .par_iter_mut()
-            .for_each(|f| *f = [0.0; 3]);
     }
 
     /// Pass 3: strain rate, closure, stress, density, energy and temperature to `t + dt`;
-    /// writes the Lagrangian volumes and masses for the remap.
-    fn stress_update(&mut self, dt: f64) -> CellOutcome {
+    /// writes the Lagrangian volumes and masses for the remap. Returns the outcome and the
+    /// plastic work (J).
+    fn stress_update(&mut self, dt: f64) -> (CellOutcome, f64) {
         let geo = &self.geo;
-        let mats = &self.materials;
         let vel = &self.nodes.velocity;
-        let st = self.settings;
-        let eps = st.cutoff_fraction;
-        let nm = mats.len();
-        let void_frac = &self.cells.void_fraction;
-        // Raw views of every field: each task touches only its own cell.
-        #[derive(Clone, Copy)]
-        struct Fields<'a> {
-            phi: Shared<'a, f64>,
-            rho: Shared<'a, f64>,
-            e: Shared<'a, f64>,
-            ep: Shared<'a, f64>,
-            t: Shared<'a, f64>,
-            s: [Shared<'a, f64>; 6],
-            vol: Shared<'a, f64>,
-            mass: Shared<'a, f64>,
-            p: &'a [f64],
-        }
+        let nm = self.materials.len();
         let mut views: [Option<Fields>; MAX_MATERIALS] = [None; MAX_MATERIALS];
         for (m, (f, r)) in self
             .cells
@@ -374,271 +924,110 @@ impl EulerSolver {
                 p: &r.pressure,
             });
         }
-        let fields: [Fields; MAX_MATERIALS] =
-            std::array::from_fn(|m| views[m.min(nm - 1)].unwrap());
-        let void_vol = Shared::new(&mut self.scratch.void_vol);
-        let qv = Shared::new(&mut self.cells.viscous_pressure);
-        let touched = Shared::new(&mut self.scratch.touched);
-        let diag = Shared::new(&mut self.scratch.cell_diag);
-        (0..geo.cell_count())
-            .into_par_iter()
-            .map(|c| {
-                let ijk = geo.cell_ijk(c);
-                let h = geo.size(ijk);
-                let v_cell = h[0] * h[1] * h[2];
-                let ell = h[0].min(h[1]).min(h[2]);
-                let corners = geo.corners(ijk);
-                let mut l = [[0.0; 3]; 3];
-                let mut vmax: f64 = 0.0;
-                for (a, &n) in corners.iter().enumerate() {
-                    let s = corner_signs(a);
-                    let v = vel[n];
-                    vmax = vmax.max(norm(v));
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            l[i][j] += v[i] * s[j] / (4.0 * h[j]);
-                        }
-                    }
-                }
-                let div = l[0][0] + l[1][1] + l[2][2];
-                let jac = 1.0 + dt * div;
-                // SAFETY (all reads/writes below): index c belongs to this task only.
-                let phi: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
-                    if m < nm {
-                        unsafe { fields[m].phi.read(c) }
-                    } else {
-                        0.0
+        let kernel = StressKernel {
+            mats: &self.materials,
+            moduli: Moduli::all(&self.materials),
+            fields: std::array::from_fn(|m| views[m.min(nm - 1)].unwrap()),
+            nm,
+            st: self.settings,
+            dt,
+            void_frac: &self.cells.void_fraction,
+            void_vol: Shared::new(&mut self.scratch.void_vol),
+            qv: Shared::new(&mut self.cells.viscous_pressure),
+            touched: Shared::new(&mut self.scratch.touched),
+        };
+        let nc = geo.cell_count();
+        let chunks = nc.div_ceil(CHUNK);
+        let outcome = self.scratch.cell_diag[..chunks]
+            .par_iter_mut()
+            .enumerate()
+            .map(|(ch, partial)| {
+                let start = ch * CHUNK;
+                let mut outcome = CellOutcome::NONE;
+                let mut work = 0.0;
+                for_row_segments(geo.n, start..(start + CHUNK).min(nc), |j, k, is, first| {
+                    let nodes = NodeRows::new(geo, vel, j, k);
+                    let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
+                    for (i, c) in is.zip(first..) {
+                        let h = [geo.h[0][i], hy, hz];
+                        let (o, wp) = kernel.cell(c, h, &nodes.corners(i));
+                        outcome = CellOutcome::combine(
+                            std::mem::replace(&mut outcome, CellOutcome::NONE),
+                            o,
+                        );
+                        work += wp;
                     }
                 });
-                let any = phi.iter().any(|&p| p > 0.0);
-                let mut outcome = CellOutcome {
-                    stable: StableStep::NONE,
-                    error: None,
-                };
-                if !any {
-                    unsafe {
-                        void_vol.write(c, (v_cell * jac).max(0.0));
-                        qv.write(c, 0.0);
-                        touched.write(c, jac != 1.0);
-                        diag.write(c, [0.0, 0.0]);
-                        for f in fields.iter().take(nm) {
-                            f.vol.write(c, 0.0);
-                            f.mass.write(c, 0.0);
-                        }
-                    }
-                    return outcome;
-                }
-                if jac.is_nan() || jac <= 0.0 {
-                    outcome.error = Some((
-                        c,
-                        EulerError::InvertedCell {
-                            cell: c,
-                            jacobian: jac,
-                        },
-                    ));
-                    return outcome;
-                }
-                // Volumetric closure: ratios r_m = V_m' / V_m.
-                let rho: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
-                    if m < nm {
-                        unsafe { fields[m].rho.read(c) }
-                    } else {
-                        0.0
-                    }
-                });
-                let active: [bool; MAX_MATERIALS] =
-                    std::array::from_fn(|m| m < nm && phi[m] >= eps);
-                let vm: [f64; MAX_MATERIALS] = std::array::from_fn(|m| phi[m] * v_cell);
-                let v_active: f64 = (0..nm).filter(|&m| active[m]).map(|m| vm[m]).sum();
-                let v_void = void_frac[c] * v_cell;
-                let dv = v_cell * (jac - 1.0);
-                let mut r = [1.0; MAX_MATERIALS];
-                if v_void > eps * v_cell {
-                    if v_active > 0.0 {
-                        if dv <= 0.0 {
-                            let rem = dv - dv.max(-v_void);
-                            for m in 0..nm {
-                                if active[m] {
-                                    r[m] = 1.0 + rem / v_active;
-                                }
-                            }
-                        } else {
-                            for m in 0..nm {
-                                if active[m] {
-                                    let share = dv * vm[m] / v_active;
-                                    let cap = (vm[m] * (rho[m] / mats[m].density - 1.0)).max(0.0);
-                                    r[m] = 1.0 + share.min(cap) / vm[m];
-                                }
-                            }
-                        }
-                    }
-                } else {
-                    r = [jac; MAX_MATERIALS];
-                }
-                let mut v_new_sum = 0.0;
-                let mut q_sum = 0.0;
-                let mut wp_sum = 0.0;
-                let mut changed = jac != 1.0;
-                let d_dev = {
-                    let m3 = div / 3.0;
-                    SymTensor([
-                        l[0][0] - m3,
-                        l[1][1] - m3,
-                        l[2][2] - m3,
-                        0.5 * (l[0][1] + l[1][0]),
-                        0.5 * (l[1][2] + l[2][1]),
-                        0.5 * (l[2][0] + l[0][2]),
-                    ])
-                };
-                let w = [
-                    [0.0, 0.5 * (l[0][1] - l[1][0]), 0.5 * (l[0][2] - l[2][0])],
-                    [0.5 * (l[1][0] - l[0][1]), 0.0, 0.5 * (l[1][2] - l[2][1])],
-                    [0.5 * (l[2][0] - l[0][2]), 0.5 * (l[2][1] - l[1][2]), 0.0],
-                ];
-                for m in 0..nm {
-                    let f = &fields[m];
-                    let v_new = vm[m] * r[m];
-                    v_new_sum += v_new;
-                    unsafe {
-                        f.vol.write(c, v_new);
-                        f.mass.write(c, rho[m] * vm[m]);
-                    }
-                    if !active[m] {
-                        continue;
-                    }
-                    if r[m] != 1.0 {
-                        changed = true;
-                    }
-                    let mat = &mats[m];
-                    let rho_new = rho[m] / r[m];
-                    let dev = d_dev.0;
-                    let strain_zero = r[m] == 1.0
-                        && dev.iter().all(|&x| x == 0.0)
-                        && w.iter().flatten().all(|&x| x == 0.0);
-                    let s_old = SymTensor(std::array::from_fn(|k| unsafe { f.s[k].read(c) }));
-                    let e_old = unsafe { f.e.read(c) };
-                    let ep_old = unsafe { f.ep.read(c) };
-                    let t_old = unsafe { f.t.read(c) };
-                    let p_old = f.p[c];
-                    let cs = sound_speed(mat, rho_new);
-                    let ev = r[m] - 1.0;
-                    let evr = ev / dt;
-                    let q = if evr < 0.0 {
-                        rho_new
-                            * ell
-                            * (st.quadratic_viscosity * ell * evr * evr
-                                - st.linear_viscosity * cs * evr)
-                    } else {
-                        0.0
-                    };
-                    if !strain_zero {
-                        // Jaumann rotation s + dt (W s − s W).
-                        let sm = [
-                            [s_old.0[0], s_old.0[3], s_old.0[5]],
-                            [s_old.0[3], s_old.0[1], s_old.0[4]],
-                            [s_old.0[5], s_old.0[4], s_old.0[2]],
-                        ];
-                        let mut rot = [[0.0; 3]; 3];
-                        for i in 0..3 {
-                            for j in 0..3 {
-                                let mut x = 0.0;
-                                for k in 0..3 {
-                                    x += w[i][k] * sm[k][j] - sm[i][k] * w[k][j];
-                                }
-                                rot[i][j] = sm[i][j] + dt * x;
-                            }
-                        }
-                        let g = mat.shear_modulus();
-                        let trial = SymTensor([
-                            rot[0][0] + 2.0 * g * dt * dev[0],
-                            rot[1][1] + 2.0 * g * dt * dev[1],
-                            rot[2][2] + 2.0 * g * dt * dev[2],
-                            0.5 * (rot[0][1] + rot[1][0]) + 2.0 * g * dt * dev[3],
-                            0.5 * (rot[1][2] + rot[2][1]) + 2.0 * g * dt * dev[4],
-                            0.5 * (rot[2][0] + rot[0][2]) + 2.0 * g * dt * dev[5],
-                        ]);
-                        let rr = radial_return(&mat.hardening, trial, g, ep_old, t_old, dt);
-                        let s_new = rr.deviatoric_stress;
-                        let dw_dev = 0.5 * (s_old + s_new).dot(&d_dev) * dt;
-                        let rho_mid = 0.5 * (rho[m] + rho_new);
-                        let e_pred = e_old + (dw_dev - (p_old + q) * ev) / rho_mid;
-                        let p_new = mat
-                            .eos
-                            .pressure(rho_new / mat.density, mat.density * e_pred);
-                        let e_new = e_old + (dw_dev - (0.5 * (p_old + p_new) + q) * ev) / rho_mid;
-                        let t_new = if rr.plastic_work > 0.0 {
-                            mat.specific_heat.heat(
-                                t_old,
-                                mat.inelastic_heat_fraction * rr.plastic_work / rho_new,
-                            )
-                        } else {
-                            t_old
-                        };
-                        wp_sum += rr.plastic_work * v_new;
-                        if rho_new.is_nan() || rho_new <= 0.0 {
-                            outcome.error = Some((
-                                c,
-                                EulerError::NonPositiveDensity {
-                                    cell: c,
-                                    material: m,
-                                    density: rho_new,
-                                },
-                            ));
-                            return outcome;
-                        }
-                        for (field, ok) in [
-                            ("deviatoric stress", s_new.is_finite()),
-                            ("internal energy", e_new.is_finite()),
-                            ("temperature", t_new.is_finite()),
-                            ("density", rho_new.is_finite()),
-                        ] {
-                            if !ok {
-                                outcome.error = Some((
-                                    c,
-                                    EulerError::NonFinite {
-                                        cell: c,
-                                        material: m,
-                                        field,
-                                    },
-                                ));
-                                return outcome;
-                            }
-                        }
-                        unsafe {
-                            for k in 0..6 {
-                                f.s[k].write(c, s_new.0[k]);
-                            }
-                            f.e.write(c, e_new);
-                            f.ep.write(c, ep_old + rr.plastic_increment);
-                            f.t.write(c, t_new);
-                            f.rho.write(c, rho_new);
-                        }
-                    }
-                    q_sum += q * v_new;
-                    // Stable step with the bulk viscosity (LS-DYNA form).
-                    let qq = if evr < 0.0 {
-                        st.linear_viscosity * cs + st.quadratic_viscosity * ell * (-evr)
-                    } else {
-                        0.0
-                    };
-                    let dtc = st.cfl * ell / ((qq * qq + cs * cs).sqrt() + qq + vmax);
-                    outcome.stable = outcome.stable.min(StableStep { dt: dtc, cell: c });
-                }
-                let v_lag = v_cell * jac;
-                unsafe {
-                    void_vol.write(c, (v_lag - v_new_sum).max(0.0));
-                    qv.write(c, q_sum / v_lag);
-                    touched.write(c, changed);
-                    diag.write(c, [wp_sum, 0.0]);
-                }
+                partial[0] = work;
                 outcome
             })
-            .reduce(
-                || CellOutcome {
-                    stable: StableStep::NONE,
-                    error: None,
-                },
-                CellOutcome::combine,
-            )
+            .reduce(|| CellOutcome::NONE, CellOutcome::combine);
+        let mut work = 0.0;
+        for p in &self.scratch.cell_diag[..chunks] {
+            work += p[0];
+        }
+        (outcome, work)
+    }
+}
+
+/// Hourglass resistances `C h_α^i` of a cell with corner velocities `v` and coefficient
+/// `coef` (kg/s), and the power they absorb (W).
+#[inline]
+fn hourglass_resistance(v: &[[f64; 8]; 3], coef: f64) -> ([[f64; 3]; 4], f64) {
+    // Mode rates h_α = Σ_a Γ_α^a v_a / 8, each term taken as ±(v_a / 8).
+    let eighth: [[f64; 8]; 3] = std::array::from_fn(|i| std::array::from_fn(|a| 0.125 * v[i][a]));
+    let mut h = [[0.0; 3]; 4];
+    for a in 0..8 {
+        let g = hourglass_vector(a);
+        for al in 0..4 {
+            for i in 0..3 {
+                h[al][i] += g[al] * eighth[i][a];
+            }
+        }
+    }
+    let mut hg = [[0.0; 3]; 4];
+    let mut power = 0.0;
+    for al in 0..4 {
+        for i in 0..3 {
+            hg[al][i] = coef * h[al][i];
+            power += 8.0 * coef * h[al][i] * h[al][i];
+        }
+    }
+    (hg, power)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::sound_speed;
+    use crate::testing;
+
+    #[test]
+    fn hoisted_sound_speed_has_the_same_bits() {
+        for mat in [testing::peek(), testing::copper()] {
+            let md = Moduli::of(&mat);
+            for f in [0.5, 0.9, 1.0, 1.1, 1.7] {
+                let rho = f * mat.density;
+                assert_eq!(
+                    md.sound_speed(&mat, rho).to_bits(),
+                    sound_speed(&mat, rho).to_bits()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn row_segments_cover_a_range_in_order() {
+        let n = [3, 2, 4];
+        for range in [0..24, 0..5, 4..17, 7..8, 23..24] {
+            let mut seen = Vec::new();
+            for_row_segments(n, range.clone(), |j, k, is, first| {
+                for (i, idx) in is.zip(first..) {
+                    assert_eq!(idx, i + n[0] * (j + n[1] * k));
+                    seen.push(idx);
+                }
+            });
+            assert_eq!(seen, range.collect::<Vec<_>>());
+        }
     }
 }
