@@ -273,16 +273,20 @@ fn corner_force(cf: &CellForce, area: [f64; 3], a: usize) -> [f64; 3] {
         [sg[3], sg[1], sg[4]],
         [sg[5], sg[4], sg[2]],
     ];
-    std::array::from_fn(|i| {
-        let mut fi = -0.25
+    // Component by component, so the loops over i vectorise.
+    let mut f = [0.0; 3];
+    for i in 0..3 {
+        f[i] = -0.25
             * (rows[i][0] * area[0] * s[0]
                 + rows[i][1] * area[1] * s[1]
                 + rows[i][2] * area[2] * s[2]);
-        for al in 0..4 {
-            fi -= cf.hourglass[al][i] * g[al];
+    }
+    for al in 0..4 {
+        for i in 0..3 {
+            f[i] -= cf.hourglass[al][i] * g[al];
         }
-        fi
-    })
+    }
+    f
 }
 
 /// Dashpot coefficients (N·s/m) per component of the node at `nijk` from the
@@ -976,12 +980,13 @@ impl EulerSolver {
 fn hourglass_resistance(v: &[[f64; 8]; 3], coef: f64) -> ([[f64; 3]; 4], f64) {
     // Mode rates h_α = Σ_a Γ_α^a v_a / 8, each term taken as ±(v_a / 8).
     let eighth: [[f64; 8]; 3] = std::array::from_fn(|i| std::array::from_fn(|a| 0.125 * v[i][a]));
-    let mut h = [[0.0; 3]; 4];
+    // By component with the four modes side by side, so the loop over the modes vectorises.
+    let mut h = [[0.0; 4]; 3];
     for a in 0..8 {
         let g = hourglass_vector(a);
-        for al in 0..4 {
-            for i in 0..3 {
-                h[al][i] += g[al] * eighth[i][a];
+        for i in 0..3 {
+            for al in 0..4 {
+                h[i][al] += g[al] * eighth[i][a];
             }
         }
     }
@@ -989,8 +994,8 @@ fn hourglass_resistance(v: &[[f64; 8]; 3], coef: f64) -> ([[f64; 3]; 4], f64) {
     let mut power = 0.0;
     for al in 0..4 {
         for i in 0..3 {
-            hg[al][i] = coef * h[al][i];
-            power += 8.0 * coef * h[al][i] * h[al][i];
+            hg[al][i] = coef * h[i][al];
+            power += 8.0 * coef * h[i][al] * h[i][al];
         }
     }
     (hg, power)
