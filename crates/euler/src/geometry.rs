@@ -20,6 +20,9 @@ pub(crate) struct Geometry {
     /// `1 / (xc[i] − xc[i−1])` per axis, the inverse distance of cell centre `i` from the
     /// one below (entry 0 unused) (1/m).
     pub inv_dxc: [Vec<f64>; 3],
+    /// `V^{2/3}` of each cell (m²), the size factor of the hourglass coefficient: a power
+    /// per cell and step otherwise.
+    pub volume_two_thirds: Vec<f64>,
 }
 
 impl Geometry {
@@ -49,7 +52,7 @@ impl Geometry {
         });
         let n = grid.cells();
         let nn = grid.nodes();
-        Geometry {
+        let mut geo = Geometry {
             n,
             nn,
             x,
@@ -57,7 +60,12 @@ impl Geometry {
             xc,
             hn,
             inv_dxc,
-        }
+            volume_two_thirds: Vec::new(),
+        };
+        geo.volume_two_thirds = (0..geo.cell_count())
+            .map(|c| geo.volume(geo.cell_ijk(c)).powf(2.0 / 3.0))
+            .collect();
+        geo
     }
 
     #[inline]
