@@ -31,7 +31,7 @@ use crate::youngs_plic::{Plane, YOUNGS_WEIGHTS};
 /// `[volume (m³), mass (kg), mass × each specific quantity]`. Written in place (no
 /// large temporaries).
 pub(crate) mod packed {
-    use crate::state::{MAX_MATERIALS, SPECIFIC};
+    use crate::state::SPECIFIC;
 
     /// Total volume.
     pub const PHI: usize = 0;
@@ -49,8 +49,6 @@ pub(crate) mod packed {
     pub fn mat(m: usize) -> usize {
         3 + m * (2 + SPECIFIC)
     }
-    /// Longest record.
-    pub const MAX_LEN: usize = 3 + MAX_MATERIALS * (2 + SPECIFIC);
 }
 
 /// Read-only view of the state a sweep needs.
@@ -129,16 +127,6 @@ impl SweepView<'_> {
                 donor[d] = l - 1;
             }
             self.donor::<NM>(donor, phi > 0.0, phi, out)
-        }
-    }
-
-    /// [`Self::face_flux`] for the view's number of materials.
-    pub(crate) fn face_flux_any(&self, face: [usize; 3], out: &mut [f64]) {
-        match self.nm {
-            1 => self.face_flux::<1>(face, out),
-            2 => self.face_flux::<2>(face, out),
-            3 => self.face_flux::<3>(face, out),
-            _ => self.face_flux::<MAX_MATERIALS>(face, out),
         }
     }
 
@@ -327,6 +315,9 @@ pub(crate) fn face_buffer_len(n: [usize; 3], nm: usize) -> usize {
         .unwrap_or(0)
 }
 
+/// Mass and internal energy of each material through one end face of a sweep.
+pub(crate) type EndFlux = [f64; 2 * MAX_MATERIALS];
+
 /// Where a sweep writes the next state of every cell (each cell by one task).
 struct SweepOut<'a> {
     nvol: [Option<Shared<'a, f64>>; MAX_MATERIALS],
@@ -422,8 +413,26 @@ impl SweepOut<'_> {
 /// Pass C of a sweep: each task marches along the sweep axis over one sheet of lines (see
 /// [`sheets`]), holding the face records of the current row of faces and of the next, so
 /// every face is computed once and its donor's neighbours are still in cache.
-fn march<const NM: usize>(view: &SweepView, out: &SweepOut, faces: &mut [f64]) {
+fn march<const NM: usize>(
+    view: &SweepView,
+    out: &SweepOut,
+    faces: &mut [f64],
+    ends: &Shared<EndFlux>,
+) {
     let (geo, d) = (view.geo, view.d);
+    let (d1, d2) = (view.d1, view.d2);
+    let plane = geo.n[d1] * geo.n[d2];
+    // Keep what leaves through the end faces for the ledger, by face position.
+    let keep = |side: usize, face: [usize; 3], rec: &[f64]| {
+        let mut e = [0.0; 2 * MAX_MATERIALS];
+        for m in 0..NM {
+            let o = packed::mat(m);
+            e[2 * m] = rec[o + 1];
+            e[2 * m + 1] = rec[o + 2];
+        }
+        // SAFETY: each end face belongs to one line, marched by one task.
+        unsafe { ends.write(side * plane + face[d1] + geo.n[d1] * face[d2], e) };
+    };
     let plen = packed::len(NM);
     let n = geo.n;
     let (width, tasks) = sheets(n, d);
@@ -442,10 +451,14 @@ fn march<const NM: usize>(view: &SweepView, out: &SweepOut, faces: &mut [f64]) {
             };
             for (x, rec) in lo.chunks_exact_mut(plen).enumerate() {
                 view.face_flux::<NM>(ijk(x, 0), rec);
+                keep(0, ijk(x, 0), rec);
             }
             for l in 0..n[d] {
                 for (x, rec) in hi.chunks_exact_mut(plen).enumerate() {
                     view.face_flux::<NM>(ijk(x, l + 1), rec);
+                    if l + 1 == n[d] {
+                        keep(1, ijk(x, l + 1), rec);
+                    }
                 }
                 for x in 0..width {
                     let r = x * plen..(x + 1) * plen;
@@ -496,10 +509,17 @@ impl EulerSolver {
             "remap called without a Lagrangian phase",
         ))?;
         let nn = self.geo.node_count();
-        self.scratch
-            .mesh_velocity
-            .copy_from_slice(&self.nodes.velocity);
-        let ke0 = self.kinetic_energy();
+        // The sweeps' mesh velocities, and the kinetic energy before the remap, in one pass.
+        let ke0 = {
+            let (m, v) = (&self.nodes.mass, &self.nodes.velocity);
+            let mesh = Shared::new(&mut self.scratch.mesh_velocity);
+            chunked_sum(nn, &mut self.scratch.partials2, |n| {
+                let w = v[n];
+                // SAFETY: node n is written by this task only.
+                unsafe { mesh.write(n, w) };
+                [0.5 * m[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), 0.0]
+            })[0]
+        };
         let outflow_ke0 = self.ledger.outflow_kinetic;
         let order = if self.cycle % 2 == 0 {
             [0, 1, 2]
@@ -530,13 +550,16 @@ impl EulerSolver {
                 }
                 unsafe { vel.write(n, v) };
             }
+            // The kinetic energy after the remap, summed as `kinetic_energy` does.
+            let w = unsafe { vel.read(n) };
+            out[4] = 0.5 * mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
             out
         });
         for i in 0..3 {
             self.ledger.boundary_impulse[i] += imp[i];
         }
         self.ledger.constraint_kinetic += imp[3];
-        let ke1 = self.kinetic_energy();
+        let ke1 = imp[4];
         self.ledger.remap_kinetic_loss +=
             ke0 - ke1 - (self.ledger.outflow_kinetic - outflow_ke0) - imp[3];
         self.time += dt;
@@ -648,15 +671,17 @@ impl EulerSolver {
             cmn: Shared::new(&mut self.scratch.cell_mass_new),
             touched: Shared::new(&mut self.scratch.touched),
         };
-        let plen = packed::len(nm);
         let faces = &mut self.scratch.faces;
+        let ends = Shared::new(&mut self.scratch.end_flux);
         match nm {
-            1 => march::<1>(&view, &out, faces),
-            2 => march::<2>(&view, &out, faces),
-            3 => march::<3>(&view, &out, faces),
-            _ => march::<MAX_MATERIALS>(&view, &out, faces),
+            1 => march::<1>(&view, &out, faces, &ends),
+            2 => march::<2>(&view, &out, faces, &ends),
+            3 => march::<3>(&view, &out, faces, &ends),
+            _ => march::<MAX_MATERIALS>(&view, &out, faces, &ends),
         }
-        // Boundary ledger: material leaving through the two end planes of this axis.
+        // Boundary ledger: material leaving through the two end planes of this axis, in
+        // face order.
+        let plane = geo.n[d1] * geo.n[d2];
         for side in 0..2 {
             if matches!(
                 self.boundaries.face(d, side),
@@ -664,20 +689,11 @@ impl EulerSolver {
             ) {
                 continue;
             }
-            for b in 0..geo.n[d2] {
-                for a in 0..geo.n[d1] {
-                    let mut face = [0usize; 3];
-                    face[d] = if side == 0 { 0 } else { geo.n[d] };
-                    face[d1] = a;
-                    face[d2] = b;
-                    let mut f = [0.0; packed::MAX_LEN];
-                    view.face_flux_any(face, &mut f[..plen]);
-                    let sign = if side == 0 { -1.0 } else { 1.0 };
-                    for m in 0..nm {
-                        let o = packed::mat(m);
-                        self.ledger.outflow_mass[m] += sign * f[o + 1];
-                        self.ledger.outflow_internal += sign * f[o + 2];
-                    }
+            let sign = if side == 0 { -1.0 } else { 1.0 };
+            for e in &self.scratch.end_flux[side * plane..(side + 1) * plane] {
+                for m in 0..nm {
+                    self.ledger.outflow_mass[m] += sign * e[2 * m];
+                    self.ledger.outflow_internal += sign * e[2 * m + 1];
                 }
             }
         }

@@ -102,8 +102,10 @@ pub(crate) struct Scratch {
     pub node_lines: Vec<crate::momentum_remap::NodeLine>,
     pub partials: Vec<[f64; DIAG]>,
     pub partials2: Vec<[f64; 2]>,
-    /// Packed face fluxes of one sweep, one lower face per cell.
+    /// Face records of the sweeps: two rows of faces per sheet.
     pub faces: Vec<f64>,
+    /// What crossed the end faces of a sweep, both ends, for the ledger.
+    pub end_flux: Vec<crate::cell_remap::EndFlux>,
 }
 
 /// Running totals since the start (the conservation ledger).
@@ -298,6 +300,12 @@ impl EulerSolver {
             partials: vec![[0.0; DIAG]; chunks],
             partials2: vec![[0.0; 2]; chunks],
             faces: vec![0.0; crate::cell_remap::face_buffer_len(geo.n, materials.len())],
+            end_flux: vec![
+                [0.0; 2 * MAX_MATERIALS];
+                2 * (geo.n[0] * geo.n[1])
+                    .max(geo.n[1] * geo.n[2])
+                    .max(geo.n[0] * geo.n[2])
+            ],
         };
         Ok(EulerSolver {
             grid,
