@@ -190,27 +190,14 @@ impl<'a> NodeRows<'a> {
 }
 
 /// The cell forces of the four x-rows of cells around the x-row of nodes `(·, j, k)`: cell
-/// row `(j − b_y, k − b_z)` at `r = b_y + 2 b_z` (absent outside the grid), with the
-/// widths of its cells for the face areas.
+/// row `(j − b_y, k − b_z)` at `r = b_y + 2 b_z` (absent outside the grid).
 struct CellRows<'a> {
     rows: [Option<&'a [CellForce]>; 4],
-    /// y and z widths of the cells of each row, and their product, the x-face area (m, m²).
-    hy: [f64; 4],
-    hz: [f64; 4],
-    area_x: [f64; 4],
-    /// x widths of the cells (m).
-    hx: &'a [f64],
 }
 
 impl<'a> CellRows<'a> {
     fn new(geo: &'a Geometry, force: &'a [CellForce], j: usize, k: usize) -> Self {
-        let mut out = CellRows {
-            rows: [None; 4],
-            hy: [0.0; 4],
-            hz: [0.0; 4],
-            area_x: [0.0; 4],
-            hx: &geo.h[0],
-        };
+        let mut out = CellRows { rows: [None; 4] };
         for r in 0..4 {
             let (by, bz) = (r & 1, r >> 1);
             if j < by || j - by >= geo.n[1] || k < bz || k - bz >= geo.n[2] {
@@ -219,9 +206,6 @@ impl<'a> CellRows<'a> {
             let (cj, ck) = (j - by, k - bz);
             let base = geo.cell([0, cj, ck]);
             out.rows[r] = Some(&force[base..base + geo.n[0]]);
-            out.hy[r] = geo.h[1][cj];
-            out.hz[r] = geo.h[2][ck];
-            out.area_x[r] = out.hy[r] * out.hz[r];
         }
         out
     }
@@ -236,12 +220,7 @@ impl<'a> CellRows<'a> {
         let Some(ci) = i.checked_sub(bx).filter(|&ci| ci < row.len()) else {
             return;
         };
-        let area = [
-            self.area_x[r],
-            self.hx[ci] * self.hz[r],
-            self.hx[ci] * self.hy[r],
-        ];
-        let fa = corner_force(&row[ci], area, A);
+        let fa = corner_force(&row[ci], A);
         for d in 0..3 {
             f[d] += fa[d];
         }
@@ -261,25 +240,29 @@ impl<'a> CellRows<'a> {
     }
 }
 
-/// Force of one cell on its corner `a`: a quarter of the traction on each face through
-/// the corner, and the hourglass resistance (face areas `area`, m²).
+/// Stress times face area, `σ_ij A_j` (N), with `A` the areas of the faces normal to x, y, z:
+/// what a cell's stress pulls on its corners, formed once per cell.
 #[inline(always)]
-fn corner_force(cf: &CellForce, area: [f64; 3], a: usize) -> [f64; 3] {
-    let s = corner_signs(a);
-    let g = hourglass_vector(a);
-    let sg = &cf.stress;
+fn traction(sg: [f64; 6], area: [f64; 3]) -> [[f64; 3]; 3] {
     let rows = [
         [sg[0], sg[3], sg[5]],
         [sg[3], sg[1], sg[4]],
         [sg[5], sg[4], sg[2]],
     ];
+    std::array::from_fn(|i| std::array::from_fn(|j| rows[i][j] * area[j]))
+}
+
+/// Force of one cell on its corner `a`: a quarter of the traction on each face through
+/// the corner, and the hourglass resistance.
+#[inline(always)]
+fn corner_force(cf: &CellForce, a: usize) -> [f64; 3] {
+    let s = corner_signs(a);
+    let g = hourglass_vector(a);
+    let t = &cf.traction;
     // Component by component, so the loops over i vectorise.
     let mut f = [0.0; 3];
     for i in 0..3 {
-        f[i] = -0.25
-            * (rows[i][0] * area[0] * s[0]
-                + rows[i][1] * area[1] * s[1]
-                + rows[i][2] * area[2] * s[2]);
+        f[i] = -0.25 * (t[i][0] * s[0] + t[i][1] * s[1] + t[i][2] * s[2]);
     }
     for al in 0..4 {
         for i in 0..3 {
@@ -796,8 +779,9 @@ impl EulerSolver {
                             let coef = kappa * impedance[0] * geo.volume_two_thirds[c] / 4.0;
                             (hourglass, power) = hourglass_resistance(&nodes.corners(i), coef);
                         }
+                        let (hx, hy, hz) = (geo.h[0][i], geo.h[1][j], geo.h[2][k]);
                         forces[c - start] = CellForce {
-                            stress,
+                            traction: traction(stress, [hy * hz, hx * hz, hx * hy]),
                             hourglass,
                             impedance,
                         };

@@ -36,8 +36,9 @@ pub(crate) const DIAG: usize = 10;
 /// Per-cell force ingredients of the Lagrangian phase: effective stress and hourglass resistances.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct CellForce {
-    /// Volume-fraction-weighted Cauchy stress including bulk viscosity, Voigt (Pa).
-    pub stress: [f64; 6],
+    /// Volume-fraction-weighted Cauchy stress including bulk viscosity times the face
+    /// areas, `σ_ij A_j` with `A_j` the area of the cell's faces normal to axis j (N).
+    pub traction: [[f64; 3]; 3],
     /// Hourglass resistance `C h_α^i` per mode α and component i (N).
     pub hourglass: [[f64; 3]; 4],
     /// Mixture impedances `Σ φ ρ c_p`, `Σ φ ρ c_s` (Pa·s/m).
