@@ -4,9 +4,13 @@
 //!
 //! Given the elastic trial deviator `s*`, solve the consistency condition
 //! `f(Δε) = q* − 3GΔε − σ_y(ε_p + Δε, Δε/Δt, T) = 0` with `q* = sqrt(3/2 s*:s*)`,
-//! by Newton's method on `Δε` using the hardening law's derivatives, kept inside
-//! the bracket `[0, q*/3G]` where `f` changes sign and falling back to bisection
-//! whenever a Newton step leaves the bracket or fails to shrink `|f|`.
+//! by Newton's method using the hardening law's derivatives, kept inside the bracket
+//! `[0, q*/3G]` where `f` changes sign and falling back to bisection whenever a Newton
+//! step leaves the bracket or fails to halve `|f|`. Newton works on `Δε`, or on `ln Δε`
+//! where the logarithmic rate term dominates the slope (a Johnson–Cook law with a small
+//! reference rate: the increment that balances a small over-stress is then many orders
+//! of magnitude below the perfectly plastic estimate), and bisection halves a bracket
+//! that spans orders of magnitude in `ln Δε`.
 //!
 //! `trial` must be deviatoric (the pressure comes from the equation of state). Where a
 //! law jumps in rate (the bilinear PEEK law at its switch rate) `f` jumps too and may
@@ -112,16 +116,39 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
             0.0
         };
         let slope = -three_g - y.d_plastic_strain - rate_slope;
-        let newton = de - f / slope;
-        de = if !force_bisection && slope < 0.0 && newton > lo && newton < hi {
-            newton
+        // Where the logarithmic rate term dominates the slope, `f` is nearly linear in
+        // ln Δε, not in Δε, and the root may lie orders of magnitude below the start:
+        // Newton on ln Δε, `Δε' = Δε exp(−f / (f' Δε))`, gets there in a few steps
+        // where Newton on Δε creeps and halving the bracket takes ~40 steps. The other
+        // form is the second choice when the first leaves the bracket.
+        let plain = de - f / slope;
+        let log = if de > 0.0 {
+            de * (-f / (slope * de)).exp()
+        } else {
+            f64::NAN
+        };
+        let (first, second) = if rate_slope > three_g + y.d_plastic_strain {
+            (log, plain)
+        } else {
+            (plain, log)
+        };
+        let inside = |x: f64| x > lo && x < hi;
+        let newton_ok = !force_bisection && slope < 0.0;
+        let newton_step = newton_ok && (inside(first) || inside(second));
+        de = if newton_ok && inside(first) {
+            first
+        } else if newton_ok && inside(second) {
+            second
+        } else if lo > 0.0 && hi > 4.0 * lo {
+            // A bracket spanning orders of magnitude is halved in ln Δε.
+            (lo * hi).sqrt()
         } else {
             0.5 * (lo + hi)
         };
         let previous = f.abs();
         (f, y) = residual(de);
-        // A Newton step that does not halve the residual gives way to bisection.
-        force_bisection = f.abs() > 0.5 * previous;
+        // A Newton step that does not halve the residual gives way to one bisection.
+        force_bisection = newton_step && f.abs() > 0.5 * previous;
         iterations += 1;
     }
     let q = q_trial - three_g * de;
@@ -324,6 +351,36 @@ mod tests {
                 at_total_rate < 1e-3,
                 "{name}: {at_total_rate:e} off the curve at the total rate"
             );
+        }
+    }
+
+    /// PEEK's rate term has `ε̇0 = 0.001 1/s`: a small over-stress at an explicit step is
+    /// balanced by an increment up to eight orders of magnitude below the perfectly plastic
+    /// estimate. Newton on `Δε` with bisection needed ~30 iterations there; on `ln Δε` a few.
+    #[test]
+    fn rate_dominated_returns_converge_in_a_few_iterations() {
+        let (h, g, _) = law("peek");
+        let t = h.reference_temperature();
+        for eqps in [0.0, 0.01, 0.2, 0.5] {
+            for over in [1.000_000_1, 1.0001, 1.01, 1.05, 1.3, 2.0] {
+                for dt in [1e-10, 1e-9, 1e-8] {
+                    let y0 = sigma(&h, eqps, 0.0, t);
+                    let trial = deviator_with_q([2.0, -1.0, -1.0, 0.3, 0.0, 0.1], over * y0);
+                    let r = radial_return(&h, trial, g, eqps, t, dt);
+                    let rate = r.plastic_increment / dt;
+                    let y = sigma(&h, eqps + r.plastic_increment, rate, t);
+                    let q = r.deviatoric_stress.von_mises();
+                    assert!(
+                        (q - y).abs() <= 1e-9 * y,
+                        "ε_p {eqps}, over {over}, dt {dt}"
+                    );
+                    assert!(
+                        r.iterations <= 8,
+                        "ε_p {eqps}, over {over}, dt {dt}: {} iterations, rate {rate:.3e}",
+                        r.iterations
+                    );
+                }
+            }
         }
     }
 
