@@ -328,6 +328,11 @@ struct SweepOut<'a> {
     fhi: Shared<'a, f64>,
     cmn: Shared<'a, f64>,
     touched: Shared<'a, bool>,
+    /// Whether the cell was copied unchanged in this sweep (read: in the previous one).
+    copied: Shared<'a, bool>,
+    /// First sweep of the step: the Lagrangian phase has changed the current buffers,
+    /// so the copies of the previous step are stale.
+    first: bool,
 }
 
 impl SweepOut<'_> {
@@ -340,6 +345,12 @@ impl SweepOut<'_> {
         // SAFETY (all writes below): cell c is updated by this task only.
         unsafe {
             if lo[packed::PHI] == 0.0 && hi[packed::PHI] == 0.0 {
+                // Nothing crosses: the next state is this one. A cell copied in the
+                // previous sweep of the step already holds it in both buffers.
+                if self.copied.read(c) && !self.first {
+                    return;
+                }
+                self.copied.write(c, true);
                 let mut mt = 0.0;
                 for m in 0..nm {
                     self.nvol[m].as_ref().unwrap().write(c, view.vol[m][c]);
@@ -356,6 +367,7 @@ impl SweepOut<'_> {
                 return;
             }
             self.touched.write(c, true);
+            self.copied.write(c, false);
             let stride = view.cell_s;
             let mut mt = 0.0;
             for m in 0..nm {
@@ -527,7 +539,7 @@ impl EulerSolver {
             [2, 1, 0]
         };
         for (k, d) in order.into_iter().enumerate() {
-            self.sweep_cells(d, dt);
+            self.sweep_cells(d, dt, k == 0);
             self.sweep_momentum(d, k == 0);
         }
         self.finish_cells();
@@ -568,8 +580,8 @@ impl EulerSolver {
         Ok(self.last_stable)
     }
 
-    /// One sweep of all cell quantities along `d`.
-    fn sweep_cells(&mut self, d: usize, dt: f64) {
+    /// One sweep of all cell quantities along `d` (`first` of the step or not).
+    fn sweep_cells(&mut self, d: usize, dt: f64, first: bool) {
         let geo = &self.geo;
         let nm = self.materials.len();
         // Pass A: current fractions and cell masses.
@@ -670,6 +682,8 @@ impl EulerSolver {
             fhi: Shared::new(&mut self.scratch.flux_hi),
             cmn: Shared::new(&mut self.scratch.cell_mass_new),
             touched: Shared::new(&mut self.scratch.touched),
+            copied: Shared::new(&mut self.scratch.copied),
+            first,
         };
         let faces = &mut self.scratch.faces;
         let ends = Shared::new(&mut self.scratch.end_flux);

@@ -89,6 +89,8 @@ pub(crate) struct Scratch {
     pub flux_lo: Vec<f64>,
     pub flux_hi: Vec<f64>,
     pub touched: Vec<bool>,
+    /// Cells a sweep copied unchanged (see the cell sweep).
+    pub copied: Vec<bool>,
     /// Per-cell diagnostics of a phase: plastic work, hourglass work (J).
     pub cell_diag: Vec<[f64; 2]>,
     pub mesh_velocity: Vec<[f64; 3]>,
@@ -287,6 +289,7 @@ impl EulerSolver {
             flux_lo: vec![0.0; nc],
             flux_hi: vec![0.0; nc],
             touched: vec![false; nc],
+            copied: vec![false; nc],
             cell_diag: vec![[0.0; 2]; nc],
             mesh_velocity: vec![[0.0; 3]; nn],
             next_velocity: vec![[0.0; 3]; nn],
