@@ -30,10 +30,11 @@ fn substrate(n: usize) -> EulerSolver {
         },
     )
     .unwrap();
-    // Warm up until the plastic wave is well inside the substrate.
+    // Warm up until the plastic wave is well inside the substrate, each step at the
+    // stable step the previous one returned (with bulk viscosity), as a run steps.
+    let mut dt = e.stable_time_step().dt;
     for _ in 0..10 {
-        let dt = e.stable_time_step().dt;
-        e.step(dt).unwrap();
+        dt = e.step(dt).unwrap().dt;
     }
     e
 }
