@@ -11,9 +11,19 @@
 //! the donor's density, and each specific quantity (energy, plastic strain, temperature,
 //! deviatoric stress) with the mass flux, both from van Leer limited slopes evaluated at
 //! the centroid of the fluxed part (in volume, then mass, coordinates), so the scheme is
-//! second order in smooth regions and monotone at jumps. Each face flux is one pure
-//! function of the donor's data: both neighbours compute the same bits, so mass is
-//! conserved to round-off with no scatter.
+//! second order in smooth regions and monotone at jumps. Each face flux is computed
+//! once and subtracted from one cell as it is added to the other, so mass is conserved
+//! to round-off with no scatter.
+//!
+//! # Loops
+//!
+//! A sweep marches along its axis: each rayon task owns a sheet of lines (one x-row for a
+//! sweep along x; the plane of constant z or y, row by row, for a sweep along y or z, so
+//! the inner loop runs along x in memory order) and holds the face records of the current
+//! and the next row of faces. Every face is computed once, while the donor's neighbours
+//! are still in cache, and the end faces are kept for the outflow ledger. The kernels are
+//! monomorphised over the number of materials. A cell through which nothing flows is
+//! copied to the next buffer, once per step: the next sweep finds it in both buffers.
 
 use rayon::prelude::*;
 
