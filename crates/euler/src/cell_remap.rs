@@ -594,32 +594,23 @@ impl EulerSolver {
     fn sweep_cells(&mut self, d: usize, dt: f64, first: bool) {
         let geo = &self.geo;
         let nm = self.materials.len();
-        // Pass A: current fractions and cell masses.
+        // Pass A: current fractions.
         {
             let void = &self.scratch.void_vol;
             let mut fr: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
             let mut vols: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
-            let mut masses: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
             for (m, r) in self.scratch.remap.iter_mut().enumerate() {
                 fr[m] = Some(Shared::new(&mut r.frac));
                 vols[m] = &r.vol;
-                masses[m] = &r.mass;
             }
-            self.scratch
-                .cell_mass_old
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(c, cm)| {
-                    let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
-                    let mut mt = 0.0;
-                    for m in 0..nm {
-                        let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
-                        // SAFETY: index c is written by this task only.
-                        unsafe { fr[m].as_ref().unwrap().write(c, f) };
-                        mt += masses[m][c];
-                    }
-                    *cm = mt;
-                });
+            (0..geo.cell_count()).into_par_iter().for_each(|c| {
+                let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
+                for m in 0..nm {
+                    let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
+                    // SAFETY: index c is written by this task only.
+                    unsafe { fr[m].as_ref().unwrap().write(c, f) };
+                }
+            });
         }
         // Pass B: Youngs planes in mixed cells. The donor reads a plane only where the
         // fraction is in this open range, so the other cells' entries are left stale.
