@@ -47,7 +47,7 @@ use rayon::prelude::*;
 use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
-use crate::par::{CHUNK, Shared};
+use crate::par::{CHUNK, Shared, ordered_sum};
 use crate::solver::{CellForce, DIAG, EulerSolver, StableStep, norm};
 use crate::state::MAX_MATERIALS;
 
@@ -155,17 +155,6 @@ fn for_row_segments(
             k += 1;
         }
     }
-}
-
-/// Sum per-chunk partial sums in chunk order (the last step of `chunked_sum`).
-fn ordered_sum<const K: usize>(partials: &[[f64; K]]) -> [f64; K] {
-    let mut s = [0.0; K];
-    for p in partials {
-        for k in 0..K {
-            s[k] += p[k];
-        }
-    }
-    s
 }
 
 /// The node velocities of the four x-rows of nodes around the x-row of cells `(·, j, k)`:
@@ -790,12 +779,7 @@ impl EulerSolver {
                 });
                 partial[1] = work;
             });
-        let chunks = nc.div_ceil(CHUNK);
-        let mut work = 0.0;
-        for p in &self.scratch.cell_diag[..chunks] {
-            work += p[1];
-        }
-        work
+        ordered_sum(&self.scratch.cell_diag[..nc.div_ceil(CHUNK)])[1]
     }
 
     /// Pass 2: nodal forces gathered from the cells, velocity update, dashpots,
@@ -950,11 +934,7 @@ impl EulerSolver {
                 outcome
             })
             .reduce(|| CellOutcome::NONE, CellOutcome::combine);
-        let mut work = 0.0;
-        for p in &self.scratch.cell_diag[..chunks] {
-            work += p[0];
-        }
-        (outcome, work)
+        (outcome, ordered_sum(&self.scratch.cell_diag[..chunks])[0])
     }
 }
 

@@ -65,8 +65,13 @@ pub(crate) fn chunked_sum<const K: usize>(
             }
             *p = s;
         });
+    ordered_sum(&partials[..chunks])
+}
+
+/// Sum per-chunk partial sums in chunk order (the last step of [`chunked_sum`]).
+pub(crate) fn ordered_sum<const K: usize>(partials: &[[f64; K]]) -> [f64; K] {
     let mut s = [0.0; K];
-    for p in &partials[..chunks] {
+    for p in partials {
         for k in 0..K {
             s[k] += p[k];
         }
