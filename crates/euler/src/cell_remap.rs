@@ -31,7 +31,7 @@ use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
 use crate::par::{Shared, chunked_sum, par_rows};
-use crate::solver::{DIAG, EulerSolver, StableStep};
+use crate::solver::{DIAG, EulerSolver, StableStep, coupling_fields};
 use crate::state::{MAX_MATERIALS, SPECIFIC};
 use crate::van_leer::van_leer_slope;
 use crate::youngs_plic::{Plane, YOUNGS_WEIGHTS};
@@ -783,16 +783,12 @@ impl EulerSolver {
                         *vf = (1.0 - sum_real).max(0.0);
                         touched.write(c, false);
                     }
-                    let mut s = 0.0;
-                    let mut kk = 0.0;
-                    for m in 0..nm {
-                        let p = phi[m].as_ref().unwrap().read(c);
-                        s += p;
-                        if p > 0.0 {
-                            let r = rho[m].as_ref().unwrap().read(c);
-                            kk += p * mats[m].eos.tangent_bulk_modulus(r / mats[m].density);
-                        }
-                    }
+                    let (s, kk) = coupling_fields(mats, |m| {
+                        (
+                            phi[m].as_ref().unwrap().read(c),
+                            rho[m].as_ref().unwrap().read(c),
+                        )
+                    });
                     mf.write(c, s);
                     bk.write(c, kk);
                 }

@@ -420,20 +420,8 @@ impl EulerSolver {
             .zip(bk.par_iter_mut())
             .enumerate()
             .for_each(|(c, (f, k))| {
-                let mut s = 0.0;
-                let mut kk = 0.0;
-                for (m, fm) in cells.materials.iter().enumerate() {
-                    let phi = fm.volume_fraction[c];
-                    s += phi;
-                    if phi > 0.0 {
-                        kk += phi
-                            * mats[m]
-                                .eos
-                                .tangent_bulk_modulus(fm.density[c] / mats[m].density);
-                    }
-                }
-                *f = s;
-                *k = kk;
+                let fm = &cells.materials;
+                (*f, *k) = coupling_fields(mats, |m| (fm[m].volume_fraction[c], fm[m].density[c]));
             });
         let cell_mass = &mut self.scratch.cell_mass_new;
         cell_mass.par_iter_mut().enumerate().for_each(|(c, mc)| {
@@ -614,6 +602,22 @@ impl EulerSolver {
     pub fn last_stable_step(&self) -> StableStep {
         self.last_stable
     }
+}
+
+/// `Σ φ_m` and `Σ φ_m K_m` of one cell, the fields a coupling reads, from each material's
+/// `(φ_m, ρ_m)` given by `at(m)`; `K_m` is the tangent bulk modulus at `ρ_m`.
+#[inline]
+pub(crate) fn coupling_fields(mats: &[Material], at: impl Fn(usize) -> (f64, f64)) -> (f64, f64) {
+    let mut s = 0.0;
+    let mut kk = 0.0;
+    for (m, mat) in mats.iter().enumerate() {
+        let (phi, rho) = at(m);
+        s += phi;
+        if phi > 0.0 {
+            kk += phi * mat.eos.tangent_bulk_modulus(rho / mat.density);
+        }
+    }
+    (s, kk)
 }
 
 /// Node mass gathered from the cell masses: an eighth of each adjacent cell.
