@@ -132,23 +132,21 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
         } else {
             (plain, log)
         };
-        let inside = |x: f64| x > lo && x < hi;
-        let newton_ok = !force_bisection && slope < 0.0;
-        let newton_step = newton_ok && (inside(first) || inside(second));
-        de = if newton_ok && inside(first) {
-            first
-        } else if newton_ok && inside(second) {
-            second
-        } else if lo > 0.0 && hi > 4.0 * lo {
-            // A bracket spanning orders of magnitude is halved in ln Δε.
-            (lo * hi).sqrt()
+        let newton = if !force_bisection && slope < 0.0 {
+            [first, second].into_iter().find(|&x| x > lo && x < hi)
         } else {
-            0.5 * (lo + hi)
+            None
+        };
+        de = match newton {
+            Some(x) => x,
+            // A bracket spanning orders of magnitude is halved in ln Δε.
+            None if lo > 0.0 && hi > 4.0 * lo => (lo * hi).sqrt(),
+            None => 0.5 * (lo + hi),
         };
         let previous = f.abs();
         (f, y) = residual(de);
         // A Newton step that does not halve the residual gives way to one bisection.
-        force_bisection = newton_step && f.abs() > 0.5 * previous;
+        force_bisection = newton.is_some() && f.abs() > 0.5 * previous;
         iterations += 1;
     }
     let q = q_trial - three_g * de;
