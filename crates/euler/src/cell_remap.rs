@@ -313,16 +313,22 @@ pub(crate) fn sheets(n: [usize; 3], d: usize) -> (usize, usize) {
     }
 }
 
-/// Face-record buffer length of the sweeps: two rows of faces per sheet, the largest over
-/// the three axes.
-pub(crate) fn face_buffer_len(n: [usize; 3], nm: usize) -> usize {
+/// Largest number of lines of a sweep over the three axes (the largest face plane):
+/// what the per-line buffers of the sweeps are sized for.
+pub(crate) fn max_lines(n: [usize; 3]) -> usize {
     (0..3)
         .map(|d| {
             let (w, t) = sheets(n, d);
-            2 * w * t * packed::len(nm)
+            w * t
         })
         .max()
         .unwrap_or(0)
+}
+
+/// Face-record buffer length of the sweeps: two rows of faces per sheet, the largest over
+/// the three axes.
+pub(crate) fn face_buffer_len(n: [usize; 3], nm: usize) -> usize {
+    2 * max_lines(n) * packed::len(nm)
 }
 
 /// Mass and internal energy of each material through one end face of a sweep.

@@ -29,17 +29,6 @@ pub(crate) struct NodeLine {
     w_prev: Option<[f64; 3]>,
 }
 
-/// Number of node-line states the momentum sweeps need: the largest sheet set of the three axes.
-pub(crate) fn node_line_count(nn: [usize; 3]) -> usize {
-    (0..3)
-        .map(|d| {
-            let (w, t) = crate::cell_remap::sheets(nn, d);
-            w * t
-        })
-        .max()
-        .unwrap_or(0)
-}
-
 impl EulerSolver {
     /// One sweep of the nodal momentum along `d`, after the cell sweep along `d`.
     pub(crate) fn sweep_momentum(&mut self, d: usize, first: bool) {

@@ -297,17 +297,12 @@ impl EulerSolver {
             node_diag_set: vec![false; nn],
             node_lines: vec![
                 crate::momentum_remap::NodeLine::default();
-                crate::momentum_remap::node_line_count(geo.nn)
+                crate::cell_remap::max_lines(geo.nn)
             ],
             partials: vec![[0.0; DIAG]; chunks],
             partials2: vec![[0.0; 2]; chunks],
             faces: vec![0.0; crate::cell_remap::face_buffer_len(geo.n, materials.len())],
-            end_flux: vec![
-                [0.0; 2 * MAX_MATERIALS];
-                2 * (geo.n[0] * geo.n[1])
-                    .max(geo.n[1] * geo.n[2])
-                    .max(geo.n[0] * geo.n[2])
-            ],
+            end_flux: vec![[0.0; 2 * MAX_MATERIALS]; 2 * crate::cell_remap::max_lines(geo.n)],
         };
         Ok(EulerSolver {
             grid,
