@@ -440,10 +440,13 @@ impl SweepOut<'_> {
 
 /// Pass C of a sweep: each task marches along the sweep axis over one sheet of lines (see
 /// [`sheets`]), holding the face records of the current row of faces and of the next, so
-/// every face is computed once and its donor's neighbours are still in cache.
+/// every face is computed once and its donor's neighbours are still in cache. The rows of
+/// cells the step skips (`skip`, per x-row) are not updated, and a face between two of
+/// them is not computed (nothing crosses it); the end faces always are, for the ledger.
 fn march<const NM: usize>(
     view: &SweepView,
     out: &SweepOut,
+    skip: &[bool],
     faces: &mut [f64],
     ends: &Shared<EndFlux>,
 ) {
@@ -481,16 +484,29 @@ fn march<const NM: usize>(
                 view.face_flux::<NM>(ijk(x, 0), rec);
                 keep(0, ijk(x, 0), rec);
             }
+            // Whether the step skips the cells at position `l` along the sweep.
+            let skipped = |l: usize| -> bool {
+                match d {
+                    0 => skip[t],
+                    1 => skip[l + n[1] * t],
+                    _ => skip[t + n[1] * l],
+                }
+            };
             for l in 0..n[d] {
-                for (x, rec) in hi.chunks_exact_mut(plen).enumerate() {
-                    view.face_flux::<NM>(ijk(x, l + 1), rec);
-                    if l + 1 == n[d] {
-                        keep(1, ijk(x, l + 1), rec);
+                let (this, last) = (!skipped(l), l + 1 == n[d]);
+                if this || last || !skipped(l + 1) {
+                    for (x, rec) in hi.chunks_exact_mut(plen).enumerate() {
+                        view.face_flux::<NM>(ijk(x, l + 1), rec);
+                        if last {
+                            keep(1, ijk(x, l + 1), rec);
+                        }
                     }
                 }
-                for x in 0..width {
-                    let r = x * plen..(x + 1) * plen;
-                    out.update::<NM>(view, ijk(x, l), &lo[r.clone()], &hi[r]);
+                if this {
+                    for x in 0..width {
+                        let r = x * plen..(x + 1) * plen;
+                        out.update::<NM>(view, ijk(x, l), &lo[r.clone()], &hi[r]);
+                    }
                 }
                 std::mem::swap(&mut lo, &mut hi);
             }
@@ -609,12 +625,18 @@ impl EulerSolver {
                 fr[m] = Some(Shared::new(&mut r.frac));
                 vols[m] = &r.vol;
             }
-            (0..geo.cell_count()).into_par_iter().for_each(|c| {
-                let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
-                for m in 0..nm {
-                    let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
-                    // SAFETY: index c is written by this task only.
-                    unsafe { fr[m].as_ref().unwrap().write(c, f) };
+            let (n, quiet) = (geo.n, &self.quiet);
+            (0..n[1] * n[2]).into_par_iter().for_each(|r| {
+                if quiet.cell[r] {
+                    return;
+                }
+                for c in r * n[0]..(r + 1) * n[0] {
+                    let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
+                    for m in 0..nm {
+                        let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
+                        // SAFETY: index c is written by this task only.
+                        unsafe { fr[m].as_ref().unwrap().write(c, f) };
+                    }
                 }
             });
         }
@@ -694,11 +716,12 @@ impl EulerSolver {
         };
         let faces = &mut self.scratch.faces;
         let ends = Shared::new(&mut self.scratch.end_flux);
+        let skip = &self.quiet.cell;
         match nm {
-            1 => march::<1>(&view, &out, faces, &ends),
-            2 => march::<2>(&view, &out, faces, &ends),
-            3 => march::<3>(&view, &out, faces, &ends),
-            _ => march::<MAX_MATERIALS>(&view, &out, faces, &ends),
+            1 => march::<1>(&view, &out, skip, faces, &ends),
+            2 => march::<2>(&view, &out, skip, faces, &ends),
+            3 => march::<3>(&view, &out, skip, faces, &ends),
+            _ => march::<MAX_MATERIALS>(&view, &out, skip, faces, &ends),
         }
         // Boundary ledger: material leaving through the two end planes of this axis, in
         // face order.
@@ -763,7 +786,11 @@ impl EulerSolver {
         let mf = Shared::new(&mut self.material_fraction);
         let bk = Shared::new(&mut self.bulk_modulus);
         let n = geo.n;
+        let quiet = &self.quiet;
         par_rows(&mut self.cells.void_fraction, n, |j, k, row| {
+            if quiet.cell_row(n, j, k) {
+                return;
+            }
             let first = n[0] * (j + n[1] * k);
             for (i, vf) in row.iter_mut().enumerate() {
                 let c = first + i;

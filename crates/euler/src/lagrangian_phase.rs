@@ -36,8 +36,10 @@
 //! index is divided per point. A pass sums its ledger terms per chunk in index order and
 //! then over the chunks in order, the summation of [`crate::par::chunked_sum`], so the
 //! totals do not depend on the number of threads. The per-chunk sums go to the first
-//! entries of `cell_diag` (cells: plastic, hourglass work) and of `partials` and
-//! `node_diag` (nodes: the velocity update's terms, the external impulse).
+//! entries of `cell_diag` (cells: plastic, hourglass work) and to `partials` and
+//! `impulse_partials` (nodes: the velocity update's terms, the external impulse). The
+//! rows a step skips ([`crate::quiet`]) are left out of every pass: what they would add
+//! to a sum is zero.
 
 use std::ops::Range;
 
@@ -684,6 +686,22 @@ impl EulerSolver {
                 "lagrangian_phase called twice without remap",
             ));
         }
+        {
+            let phi: [&[f64]; MAX_MATERIALS] = std::array::from_fn(|m| {
+                self.cells
+                    .materials
+                    .get(m)
+                    .map_or(&[][..], |f| &f.volume_fraction[..])
+            });
+            let nodes = &self.nodes;
+            let nm = self.materials.len();
+            self.quiet.plan(
+                &self.geo,
+                &phi[..nm],
+                &nodes.velocity,
+                &nodes.external_force,
+            );
+        }
         let dt_v = if self.cycle == 0 {
             0.5 * dt
         } else {
@@ -750,6 +768,7 @@ impl EulerSolver {
             (sig, [zp, zs])
         };
         let nc = geo.cell_count();
+        let quiet = &self.quiet;
         self.scratch
             .force
             .par_chunks_mut(CHUNK)
@@ -759,6 +778,9 @@ impl EulerSolver {
                 let start = ch * CHUNK;
                 let mut work = 0.0;
                 for_row_segments(geo.n, start..start + forces.len(), |j, k, is, first| {
+                    if quiet.cell_row(geo.n, j, k) {
+                        return;
+                    }
                     let nodes = NodeRows::new(geo, vel, j, k);
                     for (i, c) in is.zip(first..) {
                         let (stress, impedance) = mixture(c);
@@ -793,19 +815,23 @@ impl EulerSolver {
         let mass = &self.nodes.mass;
         let vel = &self.nodes.velocity;
         let nn = geo.nn;
+        let quiet = &self.quiet;
         let absorbing = |d: usize, side: usize| bnd.face(d, side) == Boundary::NonReflecting;
         self.scratch
             .next_velocity
             .par_chunks_mut(CHUNK)
             .zip(self.nodes.external_force.par_chunks_mut(CHUNK))
             .zip(self.scratch.partials.par_iter_mut())
-            .zip(self.scratch.node_diag.par_iter_mut())
+            .zip(self.scratch.impulse_partials.par_iter_mut())
             .enumerate()
             .for_each(|(ch, (((next, ext), sums), impulse))| {
                 let start = ch * CHUNK;
                 let mut s = [0.0; DIAG];
-                let mut e = [0.0; DIAG];
+                let mut e = [0.0; 3];
                 for_row_segments(nn, start..start + next.len(), |j, k, is, first| {
+                    if quiet.node_row(nn, j, k) {
+                        return;
+                    }
                     let around = CellRows::new(geo, force, j, k);
                     // Only nodes on a non-reflecting face have dashpots.
                     let row_damped = (j == 0 && absorbing(1, 0))
@@ -848,7 +874,7 @@ impl EulerSolver {
             });
         let chunks = geo.node_count().div_ceil(CHUNK);
         let s = ordered_sum(&self.scratch.partials[..chunks]);
-        let e = ordered_sum(&self.scratch.node_diag[..chunks]);
+        let e = ordered_sum(&self.scratch.impulse_partials[..chunks]);
         let l = &mut self.ledger;
         l.external_work += s[0];
         l.boundary_work += s[1];
@@ -910,6 +936,7 @@ impl EulerSolver {
         };
         let nc = geo.cell_count();
         let chunks = nc.div_ceil(CHUNK);
+        let quiet = &self.quiet;
         let outcome = self.scratch.cell_diag[..chunks]
             .par_iter_mut()
             .enumerate()
@@ -918,6 +945,9 @@ impl EulerSolver {
                 let mut outcome = CellOutcome::NONE;
                 let mut work = 0.0;
                 for_row_segments(geo.n, start..(start + CHUNK).min(nc), |j, k, is, first| {
+                    if quiet.cell_row(geo.n, j, k) {
+                        return;
+                    }
                     let nodes = NodeRows::new(geo, vel, j, k);
                     let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
                     for (i, c) in is.zip(first..) {

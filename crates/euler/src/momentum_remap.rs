@@ -103,6 +103,7 @@ impl EulerSolver {
         let diag_set = Shared::new(&mut self.scratch.node_diag_set);
         let mass_new = Shared::new(&mut self.scratch.node_mass_new);
         let nn = geo.nn;
+        let quiet = &self.quiet;
         let (width, tasks) = crate::cell_remap::sheets(nn, d);
         // Nodal mass flux through control-volume face `e` of a line with cell rows `rows`.
         let edge_flux = |rows: &[usize], e: isize| -> f64 {
@@ -149,7 +150,30 @@ impl EulerSolver {
                     line.g_hi = edge_flux(&line.rows[..nrows], 0);
                     line.w_prev = None;
                 }
+                // Whether the step skips the nodes at position `l` along the sweep.
+                let skipped = |l: usize| -> bool {
+                    match d {
+                        0 => quiet.node_row(nn, ta, tb),
+                        1 => quiet.node_row(nn, l, t),
+                        _ => quiet.node_row(nn, t, l),
+                    }
+                };
                 for l in 0..=nd {
+                    if skipped(l) {
+                        // Nothing crosses the faces of a skipped node; the face above
+                        // it is needed only by a node that is not skipped.
+                        let next = l < nd && !skipped(l + 1);
+                        for line in lines.iter_mut() {
+                            line.g_lo = line.g_hi;
+                            line.g_hi = if next {
+                                edge_flux(&line.rows[..line.nrows], l as isize + 1)
+                            } else {
+                                0.0
+                            };
+                            line.w_prev = None;
+                        }
+                        continue;
+                    }
                     for line in lines.iter_mut() {
                         let rows = &line.rows[..line.nrows];
                         let nb = geo.node(line.start);
@@ -211,8 +235,10 @@ impl EulerSolver {
                                 [p[0] / mn, p[1] / mn, p[2] / mn]
                             }
                         };
-                        // Only end nodes and emptied nodes carry diagnostics.
-                        let set = below || l == 0 || l == nd;
+                        // Only end nodes and emptied nodes with momentum carry
+                        // diagnostics (a zero of either sign leaves the sums' bits alone).
+                        let emptied = below && out[4..7].iter().any(|&x| x != 0.0);
+                        let set = emptied || l == 0 || l == nd;
                         // SAFETY: node n lies on this line of this task's sheet only.
                         unsafe {
                             next_v.write(n, vn);

@@ -97,6 +97,7 @@ impl EulerSolver {
         self.cycle = s.cycle;
         self.last_stable = s.last_stable;
         self.pending = None;
+        self.quiet.forget();
         Ok(())
     }
 }

@@ -27,6 +27,7 @@ use crate::boundary::{Boundaries, constrained_components};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
 use crate::par::CHUNK;
+use crate::quiet::Quiet;
 use crate::settings::EulerSettings;
 use crate::state::{CellState, MAX_MATERIALS, MaterialFields, NodeState, SPECIFIC};
 
@@ -104,6 +105,8 @@ pub(crate) struct Scratch {
     pub node_lines: Vec<crate::momentum_remap::NodeLine>,
     pub partials: Vec<[f64; DIAG]>,
     pub partials2: Vec<[f64; 2]>,
+    /// Per-chunk external impulses of the velocity update.
+    pub impulse_partials: Vec<[f64; 3]>,
     /// Face records of the sweeps: two rows of faces per sheet.
     pub faces: Vec<f64>,
     /// What crossed the end faces of a sweep, both ends, for the ledger.
@@ -209,6 +212,8 @@ pub struct EulerSolver {
     /// Step of a Lagrangian phase waiting for its remap.
     pub(crate) pending: Option<f64>,
     pub(crate) last_stable: StableStep,
+    /// Rows the current step leaves alone (see [`crate::quiet`]).
+    pub(crate) quiet: Quiet,
 }
 
 impl EulerSolver {
@@ -242,6 +247,7 @@ impl EulerSolver {
             }
         }
         let geo = Geometry::new(&grid);
+        let geo_n = geo.n;
         let (nc, nn) = (geo.cell_count(), geo.node_count());
         let cells = CellState {
             materials: materials
@@ -301,6 +307,7 @@ impl EulerSolver {
             ],
             partials: vec![[0.0; DIAG]; chunks],
             partials2: vec![[0.0; 2]; chunks],
+            impulse_partials: vec![[0.0; 3]; chunks],
             faces: vec![0.0; crate::cell_remap::face_buffer_len(geo.n, materials.len())],
             end_flux: vec![[0.0; 2 * MAX_MATERIALS]; 2 * crate::cell_remap::max_lines(geo.n)],
         };
@@ -323,6 +330,7 @@ impl EulerSolver {
             cycle: 0,
             pending: None,
             last_stable: StableStep::NONE,
+            quiet: Quiet::new(geo_n),
         })
     }
 
@@ -406,6 +414,7 @@ impl EulerSolver {
     /// Recompute node masses, zero empty nodes and constrained components, refresh the
     /// coupling fields. Call after editing the state by hand.
     pub fn refresh_nodes(&mut self) {
+        self.quiet.forget();
         let geo = &self.geo;
         let cells = &self.cells;
         let mats = &self.materials;
@@ -530,7 +539,9 @@ impl EulerSolver {
     }
 
     /// Cell state (write). Keep `Σ φ_m + φ_void = 1`, then call [`Self::refresh_nodes`].
+    /// The next step works every row of the grid, also the calm void it skips otherwise.
     pub fn cells_mut(&mut self) -> &mut CellState {
+        self.quiet.forget();
         &mut self.cells
     }
 
@@ -545,8 +556,9 @@ impl EulerSolver {
     }
 
     /// Node velocities (write), e.g. to impose an initial field; constraints are re-applied
-    /// by the next Lagrangian phase.
+    /// by the next Lagrangian phase, which works every row of the grid.
     pub fn velocities_mut(&mut self) -> &mut [[f64; 3]] {
+        self.quiet.forget();
         &mut self.nodes.velocity
     }
 
@@ -591,6 +603,13 @@ impl EulerSolver {
     /// Completed steps.
     pub fn cycle(&self) -> u64 {
         self.cycle
+    }
+
+    /// Rows of cells (x-rows) the last step left alone: void rows with no material, moving
+    /// node or external force in them or in the rows around them, calm in the step before
+    /// too. Nothing in them could change, so skipping them changes no bit of the result.
+    pub fn skipped_rows(&self) -> usize {
+        self.quiet.skipped_rows()
     }
 
     /// Stable step reported by the last phase (infinite before the first step).
