@@ -607,12 +607,13 @@ impl ImpactHeat {
         let n = self.cell_t.len();
         let vol = &self.cell_volume;
         let mats = &self.materials;
-        let cells = substrate.cells_mut();
+        // Only cells holding material are written, so the steps keep skipping calm void.
+        let mut cells: Vec<_> = substrate.temperatures_mut().collect();
         for c in 0..n {
             let mut dh = self.cell_heat[c];
             let mut masses = [0.0; coldspray_thermal::MAX_MATERIALS];
             let mut total = 0.0;
-            for (m, fm) in cells.materials.iter().enumerate() {
+            for (m, fm) in cells.iter().enumerate() {
                 masses[m] = fm.volume_fraction[c] * fm.density[c] * vol[c];
                 total += masses[m];
             }
@@ -630,10 +631,10 @@ impl ImpactHeat {
                 continue;
             }
             let mut cap = 0.0;
-            for (m, fm) in cells.materials.iter().enumerate() {
+            for (m, fm) in cells.iter().enumerate() {
                 cap += masses[m] * mats[m].specific_heat.value(fm.temperature[c]);
             }
-            for (m, fm) in cells.materials.iter_mut().enumerate() {
+            for (m, fm) in cells.iter_mut().enumerate() {
                 if masses[m] > 0.0 {
                     let sh = &mats[m].specific_heat;
                     let share = masses[m] * sh.value(fm.temperature[c]) / cap;

@@ -51,5 +51,5 @@ pub use diagnostics::Conservation;
 pub use error::EulerError;
 pub use settings::EulerSettings;
 pub use snapshot::EulerSnapshot;
-pub use solver::{CouplingParts, EulerSolver, InitialState, StableStep};
+pub use solver::{CouplingParts, EulerSolver, InitialState, MaterialTemperatures, StableStep};
 pub use state::{CellState, MAX_MATERIALS, MaterialFields, NodeState};

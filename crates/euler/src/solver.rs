@@ -159,6 +159,18 @@ pub struct CouplingParts<'a> {
     pub external_forces: &'a mut [[f64; 3]],
 }
 
+/// One material's temperatures (write) beside its fractions and densities (read), from
+/// [`EulerSolver::temperatures_mut`].
+#[derive(Debug)]
+pub struct MaterialTemperatures<'a> {
+    /// Volume fraction `φ_m` per cell (–).
+    pub volume_fraction: &'a [f64],
+    /// Density per cell (kg/m³).
+    pub density: &'a [f64],
+    /// Temperature per cell (K); only the cells with `φ_m > 0` may be written.
+    pub temperature: &'a mut [f64],
+}
+
 /// Stable-step estimate of a kernel: `dt` and the cell that limits it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StableStep {
@@ -543,6 +555,22 @@ impl EulerSolver {
     pub fn cells_mut(&mut self) -> &mut CellState {
         self.quiet.forget();
         &mut self.cells
+    }
+
+    /// The temperature of each material (write) beside its volume fractions and densities
+    /// (read), in material order: what a heat coupling changes. Write only where the
+    /// material is present (`φ_m > 0`): a cell without the material has no temperature of
+    /// it, and a step need not keep one written there. Unlike [`Self::cells_mut`] this
+    /// keeps the calm rows the steps skip.
+    pub fn temperatures_mut(&mut self) -> impl Iterator<Item = MaterialTemperatures<'_>> {
+        self.cells
+            .materials
+            .iter_mut()
+            .map(|f| MaterialTemperatures {
+                volume_fraction: &f.volume_fraction,
+                density: &f.density,
+                temperature: &mut f.temperature,
+            })
     }
 
     /// Node state (read): velocities, masses, pending external forces.
