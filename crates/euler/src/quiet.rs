@@ -189,6 +189,16 @@ mod tests {
                 let node = e.grid().node_index(14, 8, 19);
                 e.external_forces_mut()[node] = [1e-3, 0.0, -2e-3];
             }
+            if step == 30 {
+                // A heat coupling's write keeps the history.
+                for t in e.temperatures_mut() {
+                    for (c, temp) in t.temperature.iter_mut().enumerate() {
+                        if t.volume_fraction[c] > 0.0 {
+                            *temp += 1.0;
+                        }
+                    }
+                }
+            }
             if step == 40 {
                 let node = e.grid().node_index(1, 9, 18);
                 e.velocities_mut()[node] = [0.0, 0.0, 5.0];
@@ -219,11 +229,12 @@ mod tests {
             assert!(none.iter().all(|&s| s == 0));
             assert_eq!(with, without, "sphere {with_sphere}");
             // Nothing is skipped without a history, the calm void is skipped from the
-            // second step, rows wake (and calm down), and editing by hand forgets the
-            // history once.
+            // second step, rows wake (and calm down), heating the material keeps the
+            // history, and editing by hand forgets it once.
             let (lo, hi) = (skipped[1..40].iter().min(), skipped[1..40].iter().max());
             assert_eq!(skipped[0], 0, "{skipped:?}");
             assert!(lo < hi && lo > Some(&40), "{skipped:?}");
+            assert!(skipped[30] > 40, "{skipped:?}");
             assert_eq!(skipped[40], 0, "{skipped:?}");
             assert!(skipped[41] > 40, "{skipped:?}");
         }
