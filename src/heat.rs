@@ -748,8 +748,7 @@ impl ImpactHeat {
         // cell to the cell's temperature (conduction alone equalises a cell).
         self.particle
             .element_temperatures_into(&self.node_t, solid.temperatures_mut())?;
-        let cells = substrate.cells_mut();
-        for fm in &mut cells.materials {
+        for fm in substrate.temperatures_mut() {
             for (c, t) in fm.temperature.iter_mut().enumerate() {
                 if fm.volume_fraction[c] > 0.0 {
                     *t = self.cell_t[c];

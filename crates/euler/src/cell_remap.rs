@@ -31,6 +31,7 @@ use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
 use crate::par::{Shared, chunked_sum, par_rows};
+use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, StableStep, coupling_fields};
 use crate::state::{MAX_MATERIALS, SPECIFIC};
 use crate::van_leer::van_leer_slope;
@@ -485,13 +486,7 @@ fn march<const NM: usize>(
                 keep(0, ijk(x, 0), rec);
             }
             // Whether the step skips the cells at position `l` along the sweep.
-            let skipped = |l: usize| -> bool {
-                match d {
-                    0 => skip[t],
-                    1 => skip[l + n[1] * t],
-                    _ => skip[t + n[1] * l],
-                }
-            };
+            let skipped = |l: usize| Quiet::in_sweep(skip, n[1], d, t, l);
             for l in 0..n[d] {
                 let (this, last) = (!skipped(l), l + 1 == n[d]);
                 if this || last || !skipped(l + 1) {

@@ -686,22 +686,12 @@ impl EulerSolver {
                 "lagrangian_phase called twice without remap",
             ));
         }
-        {
-            let phi: [&[f64]; MAX_MATERIALS] = std::array::from_fn(|m| {
-                self.cells
-                    .materials
-                    .get(m)
-                    .map_or(&[][..], |f| &f.volume_fraction[..])
-            });
-            let nodes = &self.nodes;
-            let nm = self.materials.len();
-            self.quiet.plan(
-                &self.geo,
-                &phi[..nm],
-                &nodes.velocity,
-                &nodes.external_force,
-            );
-        }
+        self.quiet.plan(
+            &self.geo,
+            &self.cells.materials,
+            &self.nodes.velocity,
+            &self.nodes.external_force,
+        );
         let dt_v = if self.cycle == 0 {
             0.5 * dt
         } else {

@@ -11,6 +11,7 @@
 use rayon::prelude::*;
 
 use crate::par::{Shared, chunked_sum};
+use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
 
@@ -151,13 +152,7 @@ impl EulerSolver {
                     line.w_prev = None;
                 }
                 // Whether the step skips the nodes at position `l` along the sweep.
-                let skipped = |l: usize| -> bool {
-                    match d {
-                        0 => quiet.node_row(nn, ta, tb),
-                        1 => quiet.node_row(nn, l, t),
-                        _ => quiet.node_row(nn, t, l),
-                    }
-                };
+                let skipped = |l: usize| Quiet::in_sweep(&quiet.node, nn[1], d, t, l);
                 for l in 0..=nd {
                     if skipped(l) {
                         // Nothing crosses the faces of a skipped node; the face above

@@ -28,7 +28,7 @@
 use rayon::prelude::*;
 
 use crate::geometry::Geometry;
-use crate::state::MAX_MATERIALS;
+use crate::state::MaterialFields;
 
 /// Which rows the current step skips, and the calm rows of the previous step.
 #[derive(Clone, Debug)]
@@ -37,8 +37,6 @@ pub(crate) struct Quiet {
     pub enabled: bool,
     /// Per cell row `(j, k)` at `j + n_y k`: live this step.
     live: Vec<bool>,
-    /// Per cell row: calm this step.
-    calm: Vec<bool>,
     /// Per cell row: calm in the previous step.
     calm_before: Vec<bool>,
     /// Per cell row: skipped by this step.
@@ -54,7 +52,6 @@ impl Quiet {
         Quiet {
             enabled: true,
             live: vec![false; rows],
-            calm: vec![false; rows],
             calm_before: vec![false; rows],
             cell: vec![false; rows],
             node: vec![false; node_rows],
@@ -69,17 +66,16 @@ impl Quiet {
         self.node.fill(false);
     }
 
-    /// Rows the step starting from this state skips: from the fractions `phi` of the
-    /// materials, the node velocities and the external node forces.
+    /// Rows the step starting from this state skips: from the materials' volume
+    /// fractions, the node velocities and the external node forces.
     pub(crate) fn plan(
         &mut self,
         geo: &Geometry,
-        phi: &[&[f64]],
+        materials: &[MaterialFields],
         velocity: &[[f64; 3]],
         external: &[[f64; 3]],
     ) {
         let (n, nn) = (geo.n, geo.nn);
-        debug_assert!(phi.len() <= MAX_MATERIALS);
         let node_live = |j: usize, k: usize| {
             let base = geo.node([0, j, k]);
             let zero = [0.0; 3];
@@ -91,22 +87,25 @@ impl Quiet {
         self.live.par_iter_mut().enumerate().for_each(|(r, live)| {
             let (j, k) = (r % n[1], r / n[1]);
             let base = geo.cell([0, j, k]);
-            *live = phi
-                .iter()
-                .any(|f| f[base..base + n[0]].iter().any(|&x| x > 0.0))
-                || (0..4).any(|a| node_live(j + (a & 1), k + (a >> 1)));
+            *live = materials.iter().any(|f| {
+                f.volume_fraction[base..base + n[0]]
+                    .iter()
+                    .any(|&x| x > 0.0)
+            }) || (0..4).any(|a| node_live(j + (a & 1), k + (a >> 1)));
         });
-        let live = &self.live;
-        self.calm.par_iter_mut().enumerate().for_each(|(r, calm)| {
-            let (j, k) = (r % n[1], r / n[1]);
-            *calm = (k.saturating_sub(1)..(k + 2).min(n[2]))
-                .all(|kk| (j.saturating_sub(1)..(j + 2).min(n[1])).all(|jj| !live[jj + n[1] * kk]));
-        });
-        let on = self.enabled;
-        for (r, skip) in self.cell.iter_mut().enumerate() {
-            *skip = on && self.calm[r] && self.calm_before[r];
-        }
-        self.calm_before.copy_from_slice(&self.calm);
+        let (live, on) = (&self.live, self.enabled);
+        self.cell
+            .par_iter_mut()
+            .zip(self.calm_before.par_iter_mut())
+            .enumerate()
+            .for_each(|(r, (skip, before))| {
+                let (j, k) = (r % n[1], r / n[1]);
+                let calm = (k.saturating_sub(1)..(k + 2).min(n[2])).all(|kk| {
+                    (j.saturating_sub(1)..(j + 2).min(n[1])).all(|jj| !live[jj + n[1] * kk])
+                });
+                *skip = on && calm && *before;
+                *before = calm;
+            });
         let cell = &self.cell;
         self.node.par_iter_mut().enumerate().for_each(|(r, skip)| {
             let (j, k) = (r % nn[1], r / nn[1]);
@@ -126,6 +125,19 @@ impl Quiet {
     #[inline]
     pub(crate) fn node_row(&self, nn: [usize; 3], j: usize, k: usize) -> bool {
         self.node[j + nn[1] * k]
+    }
+
+    /// Whether a sweep along `d` skips the points at position `l` along its axis in
+    /// sheet `t` (see `cell_remap::sheets`), from the per-row flags `rows` of a lattice
+    /// with `ny` rows along y (cells: [`Self::cell`], nodes: [`Self::node`]). Along x a
+    /// sheet is one row, so its index is the row's.
+    #[inline]
+    pub(crate) fn in_sweep(rows: &[bool], ny: usize, d: usize, t: usize, l: usize) -> bool {
+        match d {
+            0 => rows[t],
+            1 => rows[l + ny * t],
+            _ => rows[t + ny * l],
+        }
     }
 
     /// Cell rows the step skips (for tests and reports).

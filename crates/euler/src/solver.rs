@@ -259,7 +259,6 @@ impl EulerSolver {
             }
         }
         let geo = Geometry::new(&grid);
-        let geo_n = geo.n;
         let (nc, nn) = (geo.cell_count(), geo.node_count());
         let cells = CellState {
             materials: materials
@@ -294,6 +293,7 @@ impl EulerSolver {
             .map(|n| constrained_components(&boundaries, geo.node_ijk(n), geo.nn))
             .collect();
         let chunks = nc.max(nn).div_ceil(CHUNK);
+        let quiet = Quiet::new(geo.n);
         let scratch = Scratch {
             force: vec![CellForce::default(); nc],
             remap: (0..materials.len())
@@ -342,7 +342,7 @@ impl EulerSolver {
             cycle: 0,
             pending: None,
             last_stable: StableStep::NONE,
-            quiet: Quiet::new(geo_n),
+            quiet,
         })
     }
 
