@@ -37,6 +37,7 @@ mod geometry;
 pub mod lagrangian_phase;
 pub mod momentum_remap;
 mod par;
+mod pure_rows;
 mod quiet;
 pub mod settings;
 pub mod snapshot;

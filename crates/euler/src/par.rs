@@ -80,6 +80,17 @@ pub(crate) fn ordered_sum<const K: usize>(partials: &[[f64; K]]) -> [f64; K] {
 }
 
 impl<T: Copy> Shared<'_, T> {
+    /// Write `v` at `i .. i + L`.
+    ///
+    /// # Safety
+    /// As [`Self::write`], for every index written.
+    #[inline]
+    pub(crate) unsafe fn write_lanes<const L: usize>(&self, i: usize, v: [T; L]) {
+        debug_assert!(i + L <= self.len);
+        // SAFETY: in bounds and exclusive by the caller's contract.
+        unsafe { std::ptr::copy_nonoverlapping(v.as_ptr(), self.ptr.add(i), L) }
+    }
+
     /// Read index `i`.
     ///
     /// # Safety

@@ -226,6 +226,9 @@ pub struct EulerSolver {
     pub(crate) last_stable: StableStep,
     /// Rows the current step leaves alone (see [`crate::quiet`]).
     pub(crate) quiet: Quiet,
+    /// Let the cell sweeps use the four-lane kernels of [`crate::pure_rows`] (off: the
+    /// scalar kernels everywhere, for tests).
+    pub(crate) four_lanes: bool,
 }
 
 impl EulerSolver {
@@ -343,6 +346,7 @@ impl EulerSolver {
             pending: None,
             last_stable: StableStep::NONE,
             quiet,
+            four_lanes: true,
         })
     }
 

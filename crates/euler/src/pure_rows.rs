@@ -1,0 +1,358 @@
+//! Four-lane kernels of a cell sweep ([`crate::cell_remap`]) for rows of one material.
+//!
+//! In a grid of one material (the paper's polymer beside void) most faces of a sweep have
+//! a donor filled with the material (no Youngs plane) and both neighbours holding it.
+//! These kernels compute four such faces, or update four cells, at a time with `f64x4`,
+//! along a row in memory order: the faces of an x-row in a sweep along x, a row of faces
+//! normal to the sweep otherwise. Each lane does the operations of the scalar kernels
+//! ([`crate::cell_remap::SweepView::face_flux`], the sweep update) in the same order, with
+//! the branches turned into selects, so the results are the same numbers: a lane the
+//! selects do not cover (a mixed or empty donor, a cell through which nothing crosses)
+//! is left to the scalar kernel.
+
+use wide::f64x4;
+
+use crate::cell_remap::packed;
+use crate::par::Shared;
+use crate::state::SPECIFIC;
+
+/// Lanes per vector.
+pub(crate) const LANES: usize = 4;
+
+/// Four consecutive entries of `s` from `i`.
+#[inline(always)]
+fn ld(s: &[f64], i: usize) -> f64x4 {
+    let a: [f64; LANES] = s[i..i + LANES].try_into().unwrap();
+    f64x4::from_array(a)
+}
+
+/// Store four lanes into `s` from `i`.
+#[inline(always)]
+fn st(s: &mut [f64], i: usize, v: f64x4) {
+    s[i..i + LANES].copy_from_slice(v.as_array());
+}
+
+/// Van Leer's slope ([`crate::van_leer::van_leer_slope`]) on four lanes.
+#[inline(always)]
+fn van_leer(dl: f64x4, dr: f64x4) -> f64x4 {
+    let p = dl * dr;
+    let s = (p * 2.0) / (dl + dr);
+    p.simd_gt(0.0).select(s, f64x4::ZERO)
+}
+
+/// A per-lane quantity of a row: varying along it, or the same for every lane.
+#[derive(Clone, Copy)]
+pub(crate) enum Lane<'a> {
+    /// Lane `x` reads entry `x` (from the row's first fast lane on).
+    Row(&'a [f64]),
+    /// Every lane reads this value.
+    Same(f64),
+}
+
+impl Lane<'_> {
+    #[inline(always)]
+    fn at(self, x: usize) -> f64x4 {
+        match self {
+            Lane::Row(s) => ld(s, x),
+            Lane::Same(v) => f64x4::splat(v),
+        }
+    }
+}
+
+/// Geometry of one donor side (the cell below or above the faces) of a row of faces: the
+/// donor's widths `h_x` (lane), `h_d` along the sweep, the two other factors of its volume
+/// `V = (h_x p) q`, and the inverse centre distances to its lower and upper neighbours.
+#[derive(Clone, Copy)]
+pub(crate) struct SideGeometry<'a> {
+    pub hx: Lane<'a>,
+    pub hd: Lane<'a>,
+    pub p: f64,
+    pub q: f64,
+    pub inv_l: Lane<'a>,
+    pub inv_r: Lane<'a>,
+}
+
+/// A row of faces: lane `x` is the face between cells `c0 + x` (below) and
+/// `c0 + x + s` (above), with lower corner node `n0 + x`.
+pub(crate) struct FaceRow<'a> {
+    pub c0: usize,
+    pub s: usize,
+    pub n0: usize,
+    /// Face area `a_x · a` with `a_x` per lane.
+    pub area_x: Lane<'a>,
+    pub area: f64,
+    pub below: SideGeometry<'a>,
+    pub above: SideGeometry<'a>,
+}
+
+/// What the face kernel reads: the one material's fields and the mesh velocities.
+pub(crate) struct PureInput<'a> {
+    pub vol: &'a [f64],
+    pub mass: &'a [f64],
+    pub void: &'a [f64],
+    pub q: [&'a [f64]; SPECIFIC],
+    pub uvel: &'a [[f64; 3]],
+    /// Node strides of the face's other corners, the sweep axis.
+    pub s1: usize,
+    pub s2: usize,
+    pub d: usize,
+    pub dt: f64,
+    pub eps: f64,
+}
+
+/// Face records of lanes `x .. x + 4` of `row` into the record rows `rec` (field `f` of
+/// lane `x` at `rec[f * stride + at + x]`). Returns a bit per lane that the kernel could
+/// not compute (the scalar kernel must): its donor is mixed, empty, or has no slope
+/// neighbours of the material where the selects assume them.
+#[inline(always)]
+pub(crate) fn faces4(
+    inp: &PureInput,
+    row: &FaceRow,
+    x: usize,
+    rec: &mut [f64],
+    stride: usize,
+    at: usize,
+) -> u32 {
+    let (c, s) = (row.c0 + x, row.s);
+    // Mean normal velocity of the four corners, the volume through the face.
+    let corner = |o: usize| -> f64x4 {
+        let nb = row.n0 + x + o;
+        let u = &inp.uvel[nb..nb + LANES];
+        f64x4::from_array([u[0][inp.d], u[1][inp.d], u[2][inp.d], u[3][inp.d]])
+    };
+    let u = (((corner(0) + corner(inp.s1)) + corner(inp.s2)) + corner(inp.s1 + inp.s2)) * 0.25;
+    let area = row.area_x.at(x) * row.area;
+    let phi = (u * inp.dt) * area;
+    let zero = phi.simd_eq(0.0);
+    let up = phi.simd_gt(0.0);
+    // The donor is the cell below (`up`) or above; its neighbours along the sweep.
+    let pick = |f: &[f64], below: usize| -> f64x4 { up.select(ld(f, below), ld(f, below + s)) };
+    let (left, donor, right) = (c - s, c, c + s);
+    let (vm, mm, void) = (
+        pick(inp.vol, donor),
+        pick(inp.mass, donor),
+        pick(inp.void, donor),
+    );
+    let (vl, ml) = (pick(inp.vol, left), pick(inp.mass, left));
+    let (vr, mr) = (pick(inp.vol, right), pick(inp.mass, right));
+    let (b, t) = (&row.below, &row.above);
+    let hd = up.select(b.hd.at(x), t.hd.at(x));
+    let vg = up.select((b.hx.at(x) * b.p) * b.q, (t.hx.at(x) * t.p) * t.q);
+    let inv_l = up.select(b.inv_l.at(x), t.inv_l.at(x));
+    let inv_r = up.select(b.inv_r.at(x), t.inv_r.at(x));
+    let dir = up.select(f64x4::ONE, -f64x4::ONE);
+    let a = phi.abs();
+    let sgn = phi.signum();
+    let vtot = void + vm;
+    let f = vm / vtot;
+    let mut fl = f * a;
+    // The void's share, bounded by the void the donor holds.
+    let fvoid0 = a - fl;
+    let short = fvoid0.simd_lt(0.0);
+    let excess_m = !short & fvoid0.simd_gt(void);
+    let scaled = fl * (a / fl);
+    let room = vm - fl;
+    let grown = room
+        .simd_gt(0.0)
+        .select(fl + ((fvoid0 - void) * (vm - fl)) / room, fl);
+    fl = short.select(scaled, excess_m.select(grown, fl));
+    let fvoid = short.select(f64x4::ZERO, excess_m.select(void, fvoid0));
+    let ok = vtot.simd_gt(0.0)
+        & vm.simd_gt(0.0)
+        & mm.simd_gt(0.0)
+        & f.simd_ge(1.0 - 1e-12)
+        & fl.simd_gt(0.0);
+    // Slopes only where both neighbours hold the material.
+    let floor = vg * inp.eps;
+    let nb = vl.simd_gt(floor) & ml.simd_gt(0.0) & vr.simd_gt(floor) & mr.simd_gt(0.0);
+    let rho = mm / vm;
+    let slope = nb.select(
+        van_leer((rho - ml / vl) * inv_l, (mr / vr - rho) * inv_r),
+        f64x4::ZERO,
+    );
+    let r = (fl / vm).min(f64x4::ONE);
+    let rho_f = (rho + (((slope * (f64x4::ONE - r)) * 0.5) * hd) * dir).max(f64x4::ZERO);
+    let mu = (fl * rho_f).min(mm);
+    let off = (((f64x4::ONE - mu / mm) * 0.5) * hd) * dir;
+    let smu = sgn * mu;
+    let put = |rec: &mut [f64], field: usize, v: f64x4| {
+        st(rec, field * stride + at + x, zero.select(f64x4::ZERO, v));
+    };
+    put(rec, packed::PHI, phi);
+    put(rec, packed::VOID, sgn * fvoid);
+    put(rec, packed::MASS, f64x4::ZERO + smu);
+    let o = packed::mat(0);
+    put(rec, o, sgn * fl);
+    put(rec, o + 1, smu);
+    for k in 0..SPECIFIC {
+        let q = inp.q[k];
+        let (ql, qc, qr) = (pick(q, left), pick(q, donor), pick(q, right));
+        let sl = nb.select(van_leer((qc - ql) * inv_l, (qr - qc) * inv_r), f64x4::ZERO);
+        put(rec, o + 2 + k, smu * (qc + sl * off));
+    }
+    !(zero | ok).to_bitmask() & 0xf
+}
+
+/// Where the update kernel writes: the next state of the one material and the sweep's
+/// per-cell records.
+pub(crate) struct PureOutput<'a> {
+    pub vol: Shared<'a, f64>,
+    pub mass: Shared<'a, f64>,
+    pub q: [Shared<'a, f64>; SPECIFIC],
+    pub void: Shared<'a, f64>,
+    pub flo: Shared<'a, f64>,
+    pub fhi: Shared<'a, f64>,
+    pub cmn: Shared<'a, f64>,
+    pub touched: Shared<'a, bool>,
+    pub copied: Shared<'a, bool>,
+}
+
+/// Face records of one side of a row of cells: field `f` of lane `x` at
+/// `rec[f * stride + at + x]`.
+#[derive(Clone, Copy)]
+pub(crate) struct Records<'a> {
+    pub rec: &'a [f64],
+    pub stride: usize,
+    pub at: usize,
+}
+
+impl Records<'_> {
+    #[inline(always)]
+    fn get(&self, field: usize, x: usize) -> f64x4 {
+        ld(self.rec, field * self.stride + self.at + x)
+    }
+}
+
+/// Whether every face of lanes `x .. x + 4` passes something on at least one side: the
+/// update kernel's precondition (a cell through which nothing crosses is copied by the
+/// scalar update, which keeps its flags).
+#[inline(always)]
+pub(crate) fn all_cross(lo: &Records, hi: &Records, x: usize) -> bool {
+    let none = lo.get(packed::PHI, x).simd_eq(0.0) & hi.get(packed::PHI, x).simd_eq(0.0);
+    !none.any()
+}
+
+/// Sweep update of cells `c0 + x .. c0 + x + 4` (neighbours along the sweep at `± s`, both
+/// inside the grid) from their lower and upper face records, as the scalar update does
+/// for a cell something crosses ([`all_cross`] must hold).
+///
+/// # Safety
+/// The cells are written by this task only, and `c0 + x + 3 + s` is a cell of the grid.
+#[inline(always)]
+pub(crate) unsafe fn update4(
+    inp: &PureInput,
+    out: &PureOutput,
+    c0: usize,
+    s: usize,
+    x: usize,
+    lo: &Records,
+    hi: &Records,
+) {
+    let c = c0 + x;
+    let o = packed::mat(0);
+    let v_new = ((ld(inp.vol, c) + lo.get(o, x)) - hi.get(o, x)).max(f64x4::ZERO);
+    let m_old = ld(inp.mass, c);
+    let (flux_lo, flux_hi) = (lo.get(o + 1, x), hi.get(o + 1, x));
+    let m_new = ((m_old + flux_lo) - flux_hi).max(f64x4::ZERO);
+    let moved = flux_lo.simd_ne(0.0) | flux_hi.simd_ne(0.0);
+    let take_c = m_old.simd_gt(0.0);
+    let take_l = ld(inp.mass, c - s).simd_gt(0.0);
+    let take_r = ld(inp.mass, c + s).simd_gt(0.0);
+    let update = m_new.simd_gt(0.0) & moved;
+    let inf = f64x4::splat(f64::INFINITY);
+    // SAFETY (all writes): the caller's contract.
+    unsafe {
+        for k in 0..SPECIFIC {
+            let q = inp.q[k];
+            let qc = ld(q, c);
+            let raw = ((m_old * qc + lo.get(o + 2 + k, x)) - hi.get(o + 2 + k, x)) / m_new;
+            let (ql, qr) = (ld(q, c - s), ld(q, c + s));
+            let (mut a, mut b) = (inf, -inf);
+            a = take_c.select(a.min(qc), a);
+            b = take_c.select(b.max(qc), b);
+            a = take_l.select(a.min(ql), a);
+            b = take_l.select(b.max(ql), b);
+            a = take_r.select(a.min(qr), a);
+            b = take_r.select(b.max(qr), b);
+            // `f64::clamp`: below `a` gives `a`, then above `b` gives `b`.
+            let lifted = raw.simd_lt(a).select(a, raw);
+            let clamped = lifted.simd_gt(b).select(b, lifted);
+            let val = update.select(a.simd_le(b).select(clamped, raw), qc);
+            out.q[k].write_lanes(c, val.to_array());
+        }
+        out.vol.write_lanes(c, v_new.to_array());
+        out.mass.write_lanes(c, m_new.to_array());
+        let void = ((ld(inp.void, c) + lo.get(packed::VOID, x)) - hi.get(packed::VOID, x))
+            .max(f64x4::ZERO);
+        out.void.write_lanes(c, void.to_array());
+        out.flo.write_lanes(c, lo.get(packed::MASS, x).to_array());
+        out.fhi.write_lanes(c, hi.get(packed::MASS, x).to_array());
+        out.cmn.write_lanes(c, (f64x4::ZERO + m_new).to_array());
+        out.touched.write_lanes(c, [true; LANES]);
+        out.copied.write_lanes(c, [false; LANES]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use coldspray_mesh::RectilinearGrid;
+
+    use crate::{Boundaries, Boundary, EulerSettings, EulerSolver, InitialState, testing};
+
+    /// A PEEK block with a wavy top on a graded grid (widths change along every axis, so
+    /// every lane has its own geometry), hit by a PEEK blob and sheared, with rows whose
+    /// lengths are not multiples of four. Returns the whole state as text after 60 steps
+    /// (every number in its shortest round-trip form: equal text, equal bits).
+    fn run(four_lanes: bool) -> String {
+        let n = [11, 9, 14];
+        let axis = |d: usize| -> Vec<f64> {
+            (0..=n[d])
+                .map(|i| {
+                    let s = i as f64 / n[d] as f64;
+                    1e-5 * (s + 0.15 * (d + 1) as f64 * s * s)
+                })
+                .collect()
+        };
+        let grid = RectilinearGrid {
+            x: axis(0),
+            y: axis(1),
+            z: axis(2),
+        };
+        let bc = Boundaries::all(Boundary::NonReflecting)
+            .with(0, 0, Boundary::Symmetry)
+            .with(2, 0, Boundary::Fixed)
+            .with(2, 1, Boundary::Outflow);
+        let mut e =
+            EulerSolver::new(grid, vec![testing::peek()], bc, EulerSettings::default()).unwrap();
+        e.four_lanes = four_lanes;
+        let state = InitialState {
+            velocity: [0.0; 3],
+            temperature: 296.15,
+        };
+        let top = |x: [f64; 3]| 6e-6 + 1.5e-6 * (4e5 * x[0]).sin() * (3e5 * x[1]).cos();
+        e.fill(0, |x| x[2] < top(x), 3, state).unwrap();
+        let blob = |x: [f64; 3]| {
+            (x[0] - 5e-6).powi(2) + (x[1] - 6e-6).powi(2) + (x[2] - 10.5e-6).powi(2) < 6e-12
+        };
+        e.fill(0, blob, 3, state).unwrap();
+        e.set_velocity(|x| {
+            if blob(x) {
+                [150.0, -90.0, -600.0]
+            } else if x[2] < top(x) {
+                [40.0 * (3e5 * x[2]).sin(), 25.0, -60.0 * x[2] / 1e-5]
+            } else {
+                [0.0; 3]
+            }
+        });
+        let mut dt = e.stable_time_step().dt;
+        for _ in 0..60 {
+            dt = e.step(dt).unwrap().dt;
+        }
+        format!("{:?}", e.state().unwrap())
+    }
+
+    #[test]
+    fn four_lane_kernels_give_the_scalar_bits() {
+        assert_eq!(run(true), run(false));
+    }
+}
