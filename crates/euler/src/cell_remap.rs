@@ -17,13 +17,16 @@
 //!
 //! # Loops
 //!
-//! A sweep marches along its axis: each rayon task owns a sheet of lines (one x-row for a
-//! sweep along x; the plane of constant z or y, row by row, for a sweep along y or z, so
-//! the inner loop runs along x in memory order) and holds the face records of the current
-//! and the next row of faces. Every face is computed once, while the donor's neighbours
-//! are still in cache, and the end faces are kept for the outflow ledger. The kernels are
-//! monomorphised over the number of materials. A cell through which nothing flows is
-//! copied to the next buffer, once per step: the next sweep finds it in both buffers.
+//! A sweep along x gives each rayon task a plane of x-rows: it computes a row's faces into
+//! one row of face records, then updates the row's cells. A sweep along y or z gives each
+//! task the plane of constant z or y, marched row by row so that the inner loop runs along
+//! x in memory order, holding the face records of the current and the next row of faces.
+//! Every face is computed once, while the donor's neighbours are still in cache, and the
+//! end faces are kept for the outflow ledger. The records are stored by field, so the
+//! four-lane kernels of [`crate::pure_rows`] take four faces or cells of one material at a
+//! time; the scalar kernels take the rest. The kernels are monomorphised over the number
+//! of materials. A cell through which nothing flows is copied to the next buffer, once per
+//! step: the next sweep finds it in both buffers.
 
 use rayon::prelude::*;
 
