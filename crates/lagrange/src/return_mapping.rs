@@ -7,7 +7,7 @@
 //! plastic flow that guess is within a few per cent of the root, and two or three Newton
 //! iterations replace the dozen a cold start takes with a logarithmic rate term.
 
-use coldspray_material::{Hardening, HardeningInput, ReturnMapping, SymTensor};
+use coldspray_material::{FlowCache, Hardening, HardeningInput, ReturnMapping, SymTensor};
 
 /// Relative tolerance on the consistency residual, scaled by `q*`.
 const TOLERANCE: f64 = 1e-11;
@@ -29,12 +29,11 @@ pub fn radial_return_warm<H: Hardening + ?Sized>(
 ) -> ReturnMapping {
     let q_trial = (1.5 * trial.dot(&trial)).sqrt();
     let inv_dt = if dt > 0.0 { 1.0 / dt } else { 0.0 };
-    let at = |de: f64| {
-        law.flow_stress(&HardeningInput::new(
-            plastic_strain + de,
-            de * inv_dt,
-            temperature,
-        ))
+    // The temperature is fixed: a law forms its temperature factor once.
+    let mut cache = FlowCache::default();
+    let mut at = |de: f64| {
+        let input = HardeningInput::new(plastic_strain + de, de * inv_dt, temperature);
+        law.flow_stress_cached(&input, &mut cache)
     };
     let y0 = at(0.0);
     // A non-finite trial stress is handed back as it is, for the caller's finiteness check

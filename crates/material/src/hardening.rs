@@ -39,6 +39,37 @@ pub struct FlowStress {
     pub d_temperature: f64,
 }
 
+/// What a hardening law keeps between the evaluations of one return mapping (see
+/// [`Hardening::flow_stress_cached`]): a factor of the flow stress and its derivative at
+/// one temperature. A new cache holds nothing.
+#[derive(Clone, Copy, Debug)]
+pub struct FlowCache {
+    temperature: f64,
+    factor: (f64, f64),
+}
+
+impl Default for FlowCache {
+    fn default() -> Self {
+        FlowCache {
+            temperature: f64::NAN,
+            factor: (f64::NAN, f64::NAN),
+        }
+    }
+}
+
+impl FlowCache {
+    /// The factor at `temperature`: the one kept if it was formed at this temperature,
+    /// else `form()`, kept for the next call.
+    #[inline]
+    pub fn factor(&mut self, temperature: f64, form: impl FnOnce() -> (f64, f64)) -> (f64, f64) {
+        if self.temperature.to_bits() != temperature.to_bits() {
+            self.factor = form();
+            self.temperature = temperature;
+        }
+        self.factor
+    }
+}
+
 /// An isotropic hardening law: the flow stress from strain, rate and temperature.
 ///
 /// Implement this to put a new law into the radial return and so into every
@@ -47,6 +78,16 @@ pub struct FlowStress {
 pub trait Hardening: Send + Sync + std::fmt::Debug {
     /// Flow stress and its derivatives at one material point.
     fn flow_stress(&self, input: &HardeningInput<'_>) -> FlowStress;
+
+    /// [`Self::flow_stress`] for one of the evaluations of a return mapping, which holds the
+    /// temperature fixed: a law may keep in `cache` what depends on the temperature alone
+    /// and form it once per mapping. It must give the same numbers as `flow_stress`. The
+    /// default ignores the cache.
+    #[inline]
+    fn flow_stress_cached(&self, input: &HardeningInput<'_>, cache: &mut FlowCache) -> FlowStress {
+        let _ = cache;
+        self.flow_stress(input)
+    }
 
     /// Temperature (K) at and above which the material carries no deviatoric stress.
     fn melting_temperature(&self) -> f64;

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::hardening::{FlowStress, Hardening, HardeningInput};
+use crate::hardening::{FlowCache, FlowStress, Hardening, HardeningInput};
 
 /// Johnson–Cook parameters in SI units (Pa, 1/s, K).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,17 +91,34 @@ fn product(s: (f64, f64), r: (f64, f64), t: (f64, f64)) -> FlowStress {
     }
 }
 
+impl JohnsonCook {
+    /// The thermal factor at `t` and its derivative.
+    #[inline]
+    fn thermal(&self, t: f64) -> (f64, f64) {
+        thermal_term(
+            self.m,
+            self.reference_temperature,
+            self.melting_temperature,
+            t,
+        )
+    }
+}
+
 impl Hardening for JohnsonCook {
     fn flow_stress(&self, p: &HardeningInput<'_>) -> FlowStress {
         product(
             strain_term(self.a, self.b, self.n, p.plastic_strain),
             rate_term(self.c, self.reference_rate, p.plastic_strain_rate),
-            thermal_term(
-                self.m,
-                self.reference_temperature,
-                self.melting_temperature,
-                p.temperature,
-            ),
+            self.thermal(p.temperature),
+        )
+    }
+
+    #[inline]
+    fn flow_stress_cached(&self, p: &HardeningInput<'_>, cache: &mut FlowCache) -> FlowStress {
+        product(
+            strain_term(self.a, self.b, self.n, p.plastic_strain),
+            rate_term(self.c, self.reference_rate, p.plastic_strain_rate),
+            cache.factor(p.temperature, || self.thermal(p.temperature)),
         )
     }
 
@@ -160,18 +177,36 @@ impl BilinearRateJohnsonCook {
     }
 }
 
+impl BilinearRateJohnsonCook {
+    /// The thermal factor at `t` and its derivative.
+    #[inline]
+    fn thermal(&self, t: f64) -> (f64, f64) {
+        thermal_term(
+            self.m,
+            self.reference_temperature,
+            self.melting_temperature,
+            t,
+        )
+    }
+}
+
 impl Hardening for BilinearRateJohnsonCook {
     fn flow_stress(&self, p: &HardeningInput<'_>) -> FlowStress {
         let r = self.regime(p.plastic_strain_rate);
         product(
             strain_term(self.a, self.b, self.n, p.plastic_strain),
             rate_term(r.c, r.reference_rate, p.plastic_strain_rate),
-            thermal_term(
-                self.m,
-                self.reference_temperature,
-                self.melting_temperature,
-                p.temperature,
-            ),
+            self.thermal(p.temperature),
+        )
+    }
+
+    #[inline]
+    fn flow_stress_cached(&self, p: &HardeningInput<'_>, cache: &mut FlowCache) -> FlowStress {
+        let r = self.regime(p.plastic_strain_rate);
+        product(
+            strain_term(self.a, self.b, self.n, p.plastic_strain),
+            rate_term(r.c, r.reference_rate, p.plastic_strain_rate),
+            cache.factor(p.temperature, || self.thermal(p.temperature)),
         )
     }
 
@@ -205,6 +240,14 @@ impl Hardening for HardeningLaw {
         match self {
             HardeningLaw::JohnsonCook(h) => h.flow_stress(p),
             HardeningLaw::BilinearRateJohnsonCook(h) => h.flow_stress(p),
+        }
+    }
+
+    #[inline]
+    fn flow_stress_cached(&self, p: &HardeningInput<'_>, cache: &mut FlowCache) -> FlowStress {
+        match self {
+            HardeningLaw::JohnsonCook(h) => h.flow_stress_cached(p, cache),
+            HardeningLaw::BilinearRateJohnsonCook(h) => h.flow_stress_cached(p, cache),
         }
     }
 
@@ -260,6 +303,38 @@ mod tests {
     fn sigma<H: Hardening>(h: &H, eps: f64, rate: f64, t: f64) -> f64 {
         h.flow_stress(&HardeningInput::new(eps, rate, t))
             .yield_stress
+    }
+
+    /// The cached evaluation gives the uncached one's bits, with one cache carried through
+    /// changing temperatures (it must form the factor again at each) and both rate regimes.
+    #[test]
+    fn cached_flow_stress_gives_the_same_bits() {
+        let laws = [
+            HardeningLaw::JohnsonCook(copper()),
+            HardeningLaw::BilinearRateJohnsonCook(peek()),
+        ];
+        for law in laws {
+            let mut cache = FlowCache::default();
+            for t in [
+                250.0, 296.15, 296.15, 400.0, 400.0, 500.0, 614.15, 1400.0, 1400.0,
+            ] {
+                for (eps, rate) in [(0.0, 0.0), (0.2, 50.0), (0.2, 100.0), (1.5, 3e6)] {
+                    let input = HardeningInput::new(eps, rate, t);
+                    let (a, b) = (
+                        law.flow_stress(&input),
+                        law.flow_stress_cached(&input, &mut cache),
+                    );
+                    for (x, y) in [
+                        (a.yield_stress, b.yield_stress),
+                        (a.d_plastic_strain, b.d_plastic_strain),
+                        (a.d_plastic_strain_rate, b.d_plastic_strain_rate),
+                        (a.d_temperature, b.d_temperature),
+                    ] {
+                        assert_eq!(x.to_bits(), y.to_bits(), "{law:?} at {t} K, {eps}, {rate}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

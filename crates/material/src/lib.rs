@@ -18,7 +18,7 @@ pub mod tensor;
 
 pub use eos::Eos;
 pub use error::MaterialError;
-pub use hardening::{FlowStress, Hardening, HardeningInput};
+pub use hardening::{FlowCache, FlowStress, Hardening, HardeningInput};
 pub use johnson_cook::{BilinearRateJohnsonCook, HardeningLaw, JohnsonCook, RateRegime};
 pub use material::Material;
 pub use material_file::MaterialFile;

@@ -17,7 +17,7 @@
 //! have no root: the bracket then closes on the jump, the increment is the one that
 //! puts the rate at the switch, and the stress lies inside the jump.
 
-use crate::hardening::{Hardening, HardeningInput};
+use crate::hardening::{FlowCache, Hardening, HardeningInput};
 use crate::tensor::SymTensor;
 
 /// Tolerances of the return mapping.
@@ -70,13 +70,16 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
     settings: &ReturnSettings,
 ) -> ReturnMapping {
     let q_trial = (1.5 * trial.dot(&trial)).sqrt();
-    let at = |de: f64| {
-        law.flow_stress(&HardeningInput {
+    // The temperature is fixed: a law forms its temperature factor once.
+    let mut cache = FlowCache::default();
+    let mut at = |de: f64| {
+        let input = HardeningInput {
             plastic_strain: plastic_strain + de,
             plastic_strain_rate: if dt > 0.0 { de / dt } else { 0.0 },
             temperature,
             state,
-        })
+        };
+        law.flow_stress_cached(&input, &mut cache)
     };
     let y0 = at(0.0);
     // A non-finite trial stress is handed back as it is, for the caller to report (the
@@ -91,7 +94,7 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
         };
     }
     let three_g = 3.0 * shear_modulus;
-    let residual = |de: f64| {
+    let mut residual = |de: f64| {
         let y = at(de);
         (q_trial - three_g * de - y.yield_stress, y)
     };
