@@ -10,7 +10,10 @@
 
 use rayon::prelude::*;
 
+use wide::f64x4;
+
 use crate::par::{Shared, chunked_sum};
+use crate::pure_rows::{ld, van_leer};
 use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
@@ -121,6 +124,20 @@ impl EulerSolver {
             }
             g
         };
+        let lanes = (d > 0 && self.four_lanes).then(|| MomentumLanes {
+            vel,
+            m_old,
+            cutoff,
+            cell_mass,
+            flo,
+            fhi,
+            xs,
+            hn,
+            sn,
+            cs,
+            sy: geo.n[0],
+            sz: geo.n[0] * geo.n[1],
+        });
         // Each task marches along d over one sheet of node lines, the lines side by side
         // in memory order, each with its own running state.
         self.scratch.node_lines[..width * tasks]
@@ -151,6 +168,136 @@ impl EulerSolver {
                     line.g_hi = edge_flux(&line.rows[..nrows], 0);
                     line.w_prev = None;
                 }
+                // The scalar kernel: node `l` of one line.
+                let node_step = |line: &mut NodeLine, l: usize| {
+                    let rows = &line.rows[..line.nrows];
+                    let nb = geo.node(line.start);
+                    let n = nb + l * sn;
+                    let mut nijk = line.start;
+                    nijk[d] = l;
+                    let mn = gather_node_mass_at(geo, cell_mass, nijk);
+                    let g_next = if l < nd {
+                        edge_flux(rows, l as isize + 1)
+                    } else {
+                        0.0
+                    };
+                    let (g_lo, g_hi) = (line.g_lo, line.g_hi);
+                    let mut out = [0.0; DIAG];
+                    let mut w_next = None;
+                    let v = vel[n];
+                    let below = mn < cutoff[n];
+                    let vn = if g_lo == 0.0 && g_hi == 0.0 {
+                        if below {
+                            for i in 0..3 {
+                                out[4 + i] = m_old[n] * v[i];
+                            }
+                            [0.0; 3]
+                        } else {
+                            v
+                        }
+                    } else {
+                        // The upwind velocity of the face shared with the previous node
+                        // is the one that node computed.
+                        let w_lo = line
+                            .w_prev
+                            .unwrap_or_else(|| upwind(nb, l as isize - 1, g_lo));
+                        let w_hi = upwind(nb, l as isize, g_hi);
+                        w_next = Some(w_hi);
+                        let mut p = [0.0; 3];
+                        for i in 0..3 {
+                            p[i] = m_old[n] * v[i] + g_lo * w_lo[i] - g_hi * w_hi[i];
+                        }
+                        if l == 0 {
+                            for i in 0..3 {
+                                out[i] -= g_lo * w_lo[i];
+                            }
+                            out[3] -= 0.5
+                                * g_lo
+                                * (w_lo[0] * w_lo[0] + w_lo[1] * w_lo[1] + w_lo[2] * w_lo[2]);
+                        }
+                        if l == nd {
+                            for i in 0..3 {
+                                out[i] += g_hi * w_hi[i];
+                            }
+                            out[3] += 0.5
+                                * g_hi
+                                * (w_hi[0] * w_hi[0] + w_hi[1] * w_hi[1] + w_hi[2] * w_hi[2]);
+                        }
+                        if below {
+                            out[4..7].copy_from_slice(&p);
+                            [0.0; 3]
+                        } else {
+                            [p[0] / mn, p[1] / mn, p[2] / mn]
+                        }
+                    };
+                    // Only end nodes and emptied nodes with momentum carry
+                    // diagnostics (a zero of either sign leaves the sums' bits alone).
+                    let emptied = below && out[4..7].iter().any(|&x| x != 0.0);
+                    let set = emptied || l == 0 || l == nd;
+                    // SAFETY: node n lies on this line of this task's sheet only.
+                    unsafe {
+                        next_v.write(n, vn);
+                        mass_new.write(n, mn);
+                        diag_set.write(n, set);
+                        if set {
+                            diag.write(n, out);
+                        }
+                    }
+                    line.g_lo = g_hi;
+                    line.g_hi = g_next;
+                    line.w_prev = w_next;
+                };
+                // The four-lane kernel: node `l` of four interior lines side by side, along
+                // y or z away from the line ends; false (nothing written) where a lane needs
+                // the scalar kernel, which then takes the four.
+                let interior_sheet = lanes.is_some() && t >= 1 && t + 1 < nn[3 - d];
+                let fast_l = |l: usize| interior_sheet && l >= 2 && l + 2 <= nd;
+                let fast_x = |x: usize| x >= 1 && x + 4 < width;
+                let four = |group: &mut [NodeLine], l: usize| -> bool {
+                    let lanes = lanes.as_ref().unwrap();
+                    let first = &group[0];
+                    let nb = geo.node(first.start);
+                    let rows = [first.rows[0], first.rows[1], first.rows[2], first.rows[3]];
+                    let mut nijk = first.start;
+                    nijk[d] = l;
+                    let c8 = geo.cell([nijk[0] - 1, nijk[1] - 1, nijk[2] - 1]);
+                    let g_lo = f64x4::from_array(std::array::from_fn(|b| group[b].g_lo));
+                    let g_hi = f64x4::from_array(std::array::from_fn(|b| group[b].g_hi));
+                    let n = nb + l * sn;
+                    let Some(mass) = lanes.mass(n, c8, g_lo, g_hi) else {
+                        return false;
+                    };
+                    let w_lo = match (
+                        group[0].w_prev,
+                        group[1].w_prev,
+                        group[2].w_prev,
+                        group[3].w_prev,
+                    ) {
+                        (Some(a), Some(b), Some(c), Some(e)) => {
+                            std::array::from_fn(|i| f64x4::from_array([a[i], b[i], c[i], e[i]]))
+                        }
+                        _ => lanes.upwind(nb, l - 1, g_lo),
+                    };
+                    let out = lanes.nodes(nb, l, &rows, mass, (g_lo, g_hi), &w_lo);
+                    let (v, g_next, w_hi) = (
+                        out.v.map(|c| c.to_array()),
+                        out.g_next.to_array(),
+                        out.w_hi.map(|c| c.to_array()),
+                    );
+                    let (mass, g_hi) = (out.mass.to_array(), g_hi.to_array());
+                    for (b, line) in group.iter_mut().take(4).enumerate() {
+                        // SAFETY: node n + b lies on line b of this task's sheet only.
+                        unsafe {
+                            next_v.write(n + b, [v[0][b], v[1][b], v[2][b]]);
+                            mass_new.write(n + b, mass[b]);
+                            diag_set.write(n + b, false);
+                        }
+                        line.g_lo = g_hi[b];
+                        line.g_hi = g_next[b];
+                        line.w_prev = Some([w_hi[0][b], w_hi[1][b], w_hi[2][b]]);
+                    }
+                    true
+                };
                 // Whether the step skips the nodes at position `l` along the sweep.
                 let skipped = |l: usize| Quiet::in_sweep(&quiet.node, nn[1], d, t, l);
                 for l in 0..=nd {
@@ -169,83 +316,20 @@ impl EulerSolver {
                         }
                         continue;
                     }
-                    for line in lines.iter_mut() {
-                        let rows = &line.rows[..line.nrows];
-                        let nb = geo.node(line.start);
-                        let n = nb + l * sn;
-                        let mut nijk = line.start;
-                        nijk[d] = l;
-                        let mn = gather_node_mass_at(geo, cell_mass, nijk);
-                        let g_next = if l < nd {
-                            edge_flux(rows, l as isize + 1)
+                    let mut x = 0;
+                    while x < width {
+                        if fast_l(l) && fast_x(x) {
+                            let group = &mut lines[x..x + 4];
+                            if !four(group, l) {
+                                for line in group.iter_mut() {
+                                    node_step(line, l);
+                                }
+                            }
+                            x += 4;
                         } else {
-                            0.0
-                        };
-                        let (g_lo, g_hi) = (line.g_lo, line.g_hi);
-                        let mut out = [0.0; DIAG];
-                        let mut w_next = None;
-                        let v = vel[n];
-                        let below = mn < cutoff[n];
-                        let vn = if g_lo == 0.0 && g_hi == 0.0 {
-                            if below {
-                                for i in 0..3 {
-                                    out[4 + i] = m_old[n] * v[i];
-                                }
-                                [0.0; 3]
-                            } else {
-                                v
-                            }
-                        } else {
-                            // The upwind velocity of the face shared with the previous node
-                            // is the one that node computed.
-                            let w_lo = line
-                                .w_prev
-                                .unwrap_or_else(|| upwind(nb, l as isize - 1, g_lo));
-                            let w_hi = upwind(nb, l as isize, g_hi);
-                            w_next = Some(w_hi);
-                            let mut p = [0.0; 3];
-                            for i in 0..3 {
-                                p[i] = m_old[n] * v[i] + g_lo * w_lo[i] - g_hi * w_hi[i];
-                            }
-                            if l == 0 {
-                                for i in 0..3 {
-                                    out[i] -= g_lo * w_lo[i];
-                                }
-                                out[3] -= 0.5
-                                    * g_lo
-                                    * (w_lo[0] * w_lo[0] + w_lo[1] * w_lo[1] + w_lo[2] * w_lo[2]);
-                            }
-                            if l == nd {
-                                for i in 0..3 {
-                                    out[i] += g_hi * w_hi[i];
-                                }
-                                out[3] += 0.5
-                                    * g_hi
-                                    * (w_hi[0] * w_hi[0] + w_hi[1] * w_hi[1] + w_hi[2] * w_hi[2]);
-                            }
-                            if below {
-                                out[4..7].copy_from_slice(&p);
-                                [0.0; 3]
-                            } else {
-                                [p[0] / mn, p[1] / mn, p[2] / mn]
-                            }
-                        };
-                        // Only end nodes and emptied nodes with momentum carry
-                        // diagnostics (a zero of either sign leaves the sums' bits alone).
-                        let emptied = below && out[4..7].iter().any(|&x| x != 0.0);
-                        let set = emptied || l == 0 || l == nd;
-                        // SAFETY: node n lies on this line of this task's sheet only.
-                        unsafe {
-                            next_v.write(n, vn);
-                            mass_new.write(n, mn);
-                            diag_set.write(n, set);
-                            if set {
-                                diag.write(n, out);
-                            }
+                            node_step(&mut lines[x], l);
+                            x += 1;
                         }
-                        line.g_lo = g_hi;
-                        line.g_hi = g_next;
-                        line.w_prev = w_next;
                     }
                 }
             });
@@ -261,5 +345,144 @@ impl EulerSolver {
         }
         l.outflow_kinetic += s[3];
         std::mem::swap(&mut self.nodes.velocity, &mut self.scratch.next_velocity);
+    }
+}
+
+/// What the four-lane momentum kernel reads in a sweep along y or z: lane `x` is the node
+/// line at `x` of a sheet, its nodes `n0 + x + l s` along the sweep.
+struct MomentumLanes<'a> {
+    vel: &'a [[f64; 3]],
+    m_old: &'a [f64],
+    cutoff: &'a [f64],
+    cell_mass: &'a [f64],
+    flo: &'a [f64],
+    fhi: &'a [f64],
+    /// Node coordinates and control-volume widths along the sweep.
+    xs: &'a [f64],
+    hn: &'a [f64],
+    /// Node stride along the sweep; cell strides along the sweep, y and z.
+    sn: usize,
+    cs: usize,
+    sy: usize,
+    sz: usize,
+}
+
+/// The nodes of four lines at once.
+struct FourNodes {
+    /// Velocities (by component), new node masses.
+    v: [f64x4; 3],
+    mass: f64x4,
+    /// The nodal mass flux through the face above, the upwind velocity there.
+    g_next: f64x4,
+    w_hi: [f64x4; 3],
+}
+
+impl MomentumLanes<'_> {
+    /// Component `i` of the velocities of nodes `n .. n + 4`.
+    #[inline(always)]
+    fn vel(&self, n: usize, i: usize) -> f64x4 {
+        let v = &self.vel[n..n + 4];
+        f64x4::from_array([v[0][i], v[1][i], v[2][i], v[3][i]])
+    }
+
+    /// Nodal mass flux `Σ_rows (F_lo + F_hi) / 8` through control-volume face `e` of the
+    /// lines whose four cell rows start at `rows` (lane `x` at `rows[r] + x`), in the order
+    /// of `edge_flux`.
+    #[inline(always)]
+    fn edge_flux(&self, rows: &[usize; 4], e: usize) -> f64x4 {
+        let mut g = f64x4::ZERO;
+        for &r in rows {
+            let k = r + e * self.cs;
+            g += (ld(self.flo, k) + ld(self.fhi, k)) * 0.125;
+        }
+        g
+    }
+
+    /// The upwind velocity of the mass `g` crossing face `e` (1 ≤ e ≤ n_d − 2) of lines
+    /// starting at node `nb`, as `upwind` computes it.
+    #[inline(always)]
+    fn upwind(&self, nb: usize, e: usize, g: f64x4) -> [f64x4; 3] {
+        let up = g.simd_gt(0.0);
+        let sn = self.sn;
+        // The donor node is e (g > 0) or e + 1; its neighbours along the line.
+        let at = |k: usize| nb + k * sn;
+        let pick = |f: &[f64], k: usize| up.select(ld(f, at(k)), ld(f, at(k + 1)));
+        let scalar = |f: &[f64], k: usize| up.select(f64x4::splat(f[k]), f64x4::splat(f[k + 1]));
+        let m = pick(self.m_old, e);
+        let r = m
+            .simd_gt(0.0)
+            .select((g.abs() / m).min(f64x4::ONE), f64x4::ONE);
+        let dir = up.select(f64x4::ONE, -f64x4::ONE);
+        let off = (((f64x4::ONE - r) * 0.5) * scalar(self.hn, e)) * dir;
+        let left = pick(self.m_old, e - 1).simd_ge(pick(self.cutoff, e - 1));
+        let right = pick(self.m_old, e + 1).simd_ge(pick(self.cutoff, e + 1));
+        let both = left & right;
+        let (xl, xc, xr) = (
+            scalar(self.xs, e - 1),
+            scalar(self.xs, e),
+            scalar(self.xs, e + 1),
+        );
+        let moving = off.simd_ne(0.0);
+        std::array::from_fn(|i| {
+            let pv = |k: usize| up.select(self.vel(at(k), i), self.vel(at(k + 1), i));
+            let (ql, c, qr) = (pv(e - 1), pv(e), pv(e + 1));
+            let s = both.select(
+                van_leer((c - ql) / (xc - xl), (qr - c) / (xr - xc)),
+                f64x4::ZERO,
+            );
+            moving.select(c + s * off, c)
+        })
+    }
+
+    /// The new masses of nodes `n .. n + 4` from the eight cells around each (the first
+    /// line's from cell `c8` on), as `gather_node_mass_at` sums them; `None` where a lane
+    /// needs the scalar kernel: a node below the cut-off mass, or one through which
+    /// nothing crosses (mass fluxes `g_lo`, `g_hi` below and above it both zero).
+    #[inline(always)]
+    fn mass(&self, n: usize, c8: usize, g_lo: f64x4, g_hi: f64x4) -> Option<f64x4> {
+        let m = self.cell_mass;
+        let (sy, sz) = (self.sy, self.sz);
+        let sum = f64x4::ZERO
+            + ld(m, c8)
+            + ld(m, c8 + 1)
+            + ld(m, c8 + sy)
+            + ld(m, c8 + sy + 1)
+            + ld(m, c8 + sz)
+            + ld(m, c8 + sz + 1)
+            + ld(m, c8 + sz + sy)
+            + ld(m, c8 + sz + sy + 1);
+        let mass = sum * 0.125;
+        let below = mass.simd_lt(ld(self.cutoff, n));
+        let still = g_lo.simd_eq(0.0) & g_hi.simd_eq(0.0);
+        (!(below | still).any()).then_some(mass)
+    }
+
+    /// Node `l` (2 ≤ l ≤ n_d − 2) of four interior lines starting at node `nb`, cell rows
+    /// `rows`, new masses `mass` (from [`Self::mass`]), with the mass fluxes `g_lo`, `g_hi`
+    /// and the upwind velocity `w_lo` of the face below.
+    #[inline(always)]
+    fn nodes(
+        &self,
+        nb: usize,
+        l: usize,
+        rows: &[usize; 4],
+        mass: f64x4,
+        (g_lo, g_hi): (f64x4, f64x4),
+        w_lo: &[f64x4; 3],
+    ) -> FourNodes {
+        let n = nb + l * self.sn;
+        let g_next = self.edge_flux(rows, l + 1);
+        let w_hi = self.upwind(nb, l, g_hi);
+        let m0 = ld(self.m_old, n);
+        let v = std::array::from_fn(|i| {
+            let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
+            p / mass
+        });
+        FourNodes {
+            v,
+            mass,
+            g_next,
+            w_hi,
+        }
     }
 }

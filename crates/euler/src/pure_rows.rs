@@ -21,7 +21,7 @@ pub(crate) const LANES: usize = 4;
 
 /// Four consecutive entries of `s` from `i`.
 #[inline(always)]
-fn ld(s: &[f64], i: usize) -> f64x4 {
+pub(crate) fn ld(s: &[f64], i: usize) -> f64x4 {
     let a: [f64; LANES] = s[i..i + LANES].try_into().unwrap();
     f64x4::from_array(a)
 }
@@ -34,7 +34,7 @@ fn st(s: &mut [f64], i: usize, v: f64x4) {
 
 /// Van Leer's slope ([`crate::van_leer::van_leer_slope`]) on four lanes.
 #[inline(always)]
-fn van_leer(dl: f64x4, dr: f64x4) -> f64x4 {
+pub(crate) fn van_leer(dl: f64x4, dr: f64x4) -> f64x4 {
     let p = dl * dr;
     let s = (p * 2.0) / (dl + dr);
     p.simd_gt(0.0).select(s, f64x4::ZERO)
@@ -300,10 +300,11 @@ mod tests {
     use crate::{Boundaries, Boundary, EulerSettings, EulerSolver, InitialState, testing};
 
     /// A PEEK block with a wavy top on a graded grid (widths change along every axis, so
-    /// every lane has its own geometry), hit by a PEEK blob and sheared, with rows whose
-    /// lengths are not multiples of four. Returns the whole state as text after 60 steps
-    /// (every number in its shortest round-trip form: equal text, equal bits).
-    fn run(four_lanes: bool) -> String {
+    /// every lane has its own geometry), hit by a blob (PEEK, or copper as a second
+    /// material) and sheared, with rows whose lengths are not multiples of four. Returns
+    /// the whole state as text after 60 steps (every number in its shortest round-trip
+    /// form: equal text, equal bits).
+    fn run(four_lanes: bool, copper: bool) -> String {
         let n = [11, 9, 14];
         let axis = |d: usize| -> Vec<f64> {
             (0..=n[d])
@@ -322,8 +323,8 @@ mod tests {
             .with(0, 0, Boundary::Symmetry)
             .with(2, 0, Boundary::Fixed)
             .with(2, 1, Boundary::Outflow);
-        let mut e =
-            EulerSolver::new(grid, vec![testing::peek()], bc, EulerSettings::default()).unwrap();
+        let mats = [testing::peek(), testing::copper()][..1 + usize::from(copper)].to_vec();
+        let mut e = EulerSolver::new(grid, mats, bc, EulerSettings::default()).unwrap();
         e.four_lanes = four_lanes;
         let state = InitialState {
             velocity: [0.0; 3],
@@ -334,7 +335,7 @@ mod tests {
         let blob = |x: [f64; 3]| {
             (x[0] - 5e-6).powi(2) + (x[1] - 6e-6).powi(2) + (x[2] - 10.5e-6).powi(2) < 6e-12
         };
-        e.fill(0, blob, 3, state).unwrap();
+        e.fill(usize::from(copper), blob, 3, state).unwrap();
         e.set_velocity(|x| {
             if blob(x) {
                 [150.0, -90.0, -600.0]
@@ -351,8 +352,11 @@ mod tests {
         format!("{:?}", e.state().unwrap())
     }
 
+    /// The cell sweeps' kernels (one material) and the momentum sweeps' (any number).
     #[test]
     fn four_lane_kernels_give_the_scalar_bits() {
-        assert_eq!(run(true), run(false));
+        for copper in [false, true] {
+            assert_eq!(run(true, copper), run(false, copper), "copper {copper}");
+        }
     }
 }

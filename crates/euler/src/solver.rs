@@ -226,8 +226,8 @@ pub struct EulerSolver {
     pub(crate) last_stable: StableStep,
     /// Rows the current step leaves alone (see [`crate::quiet`]).
     pub(crate) quiet: Quiet,
-    /// Let the cell sweeps use the four-lane kernels of [`crate::pure_rows`] (off: the
-    /// scalar kernels everywhere, for tests).
+    /// Let the cell sweeps use the four-lane kernels of [`crate::pure_rows`] and the
+    /// momentum sweeps theirs (off: the scalar kernels everywhere, for tests).
     pub(crate) four_lanes: bool,
 }
 
