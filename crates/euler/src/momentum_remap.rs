@@ -257,7 +257,7 @@ impl EulerSolver {
                     let lanes = lanes.as_ref().unwrap();
                     let first = &group[0];
                     let nb = geo.node(first.start);
-                    let rows = [first.rows[0], first.rows[1], first.rows[2], first.rows[3]];
+                    let rows = first.rows;
                     let mut nijk = first.start;
                     nijk[d] = l;
                     let c8 = geo.cell([nijk[0] - 1, nijk[1] - 1, nijk[2] - 1]);
@@ -284,8 +284,8 @@ impl EulerSolver {
                         out.g_next.to_array(),
                         out.w_hi.map(|c| c.to_array()),
                     );
-                    let (mass, g_hi) = (out.mass.to_array(), g_hi.to_array());
-                    for (b, line) in group.iter_mut().take(4).enumerate() {
+                    let (mass, g_hi) = (mass.to_array(), g_hi.to_array());
+                    for (b, line) in group.iter_mut().enumerate() {
                         // SAFETY: node n + b lies on line b of this task's sheet only.
                         unsafe {
                             next_v.write(n + b, [v[0][b], v[1][b], v[2][b]]);
@@ -369,9 +369,8 @@ struct MomentumLanes<'a> {
 
 /// The nodes of four lines at once.
 struct FourNodes {
-    /// Velocities (by component), new node masses.
+    /// Velocities (by component).
     v: [f64x4; 3],
-    mass: f64x4,
     /// The nodal mass flux through the face above, the upwind velocity there.
     g_next: f64x4,
     w_hi: [f64x4; 3],
@@ -478,11 +477,6 @@ impl MomentumLanes<'_> {
             let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
             p / mass
         });
-        FourNodes {
-            v,
-            mass,
-            g_next,
-            w_hi,
-        }
+        FourNodes { v, g_next, w_hi }
     }
 }

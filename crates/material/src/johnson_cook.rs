@@ -91,34 +91,20 @@ fn product(s: (f64, f64), r: (f64, f64), t: (f64, f64)) -> FlowStress {
     }
 }
 
-impl JohnsonCook {
-    /// The thermal factor at `t` and its derivative.
-    #[inline]
-    fn thermal(&self, t: f64) -> (f64, f64) {
-        thermal_term(
-            self.m,
-            self.reference_temperature,
-            self.melting_temperature,
-            t,
-        )
-    }
-}
-
 impl Hardening for JohnsonCook {
     fn flow_stress(&self, p: &HardeningInput<'_>) -> FlowStress {
-        product(
-            strain_term(self.a, self.b, self.n, p.plastic_strain),
-            rate_term(self.c, self.reference_rate, p.plastic_strain_rate),
-            self.thermal(p.temperature),
-        )
+        self.flow_stress_cached(p, &mut FlowCache::default())
     }
 
     #[inline]
     fn flow_stress_cached(&self, p: &HardeningInput<'_>, cache: &mut FlowCache) -> FlowStress {
+        let (t0, tm) = (self.reference_temperature, self.melting_temperature);
         product(
             strain_term(self.a, self.b, self.n, p.plastic_strain),
             rate_term(self.c, self.reference_rate, p.plastic_strain_rate),
-            cache.factor(p.temperature, || self.thermal(p.temperature)),
+            cache.factor(p.temperature, || {
+                thermal_term(self.m, t0, tm, p.temperature)
+            }),
         )
     }
 
@@ -177,36 +163,21 @@ impl BilinearRateJohnsonCook {
     }
 }
 
-impl BilinearRateJohnsonCook {
-    /// The thermal factor at `t` and its derivative.
-    #[inline]
-    fn thermal(&self, t: f64) -> (f64, f64) {
-        thermal_term(
-            self.m,
-            self.reference_temperature,
-            self.melting_temperature,
-            t,
-        )
-    }
-}
-
 impl Hardening for BilinearRateJohnsonCook {
     fn flow_stress(&self, p: &HardeningInput<'_>) -> FlowStress {
-        let r = self.regime(p.plastic_strain_rate);
-        product(
-            strain_term(self.a, self.b, self.n, p.plastic_strain),
-            rate_term(r.c, r.reference_rate, p.plastic_strain_rate),
-            self.thermal(p.temperature),
-        )
+        self.flow_stress_cached(p, &mut FlowCache::default())
     }
 
     #[inline]
     fn flow_stress_cached(&self, p: &HardeningInput<'_>, cache: &mut FlowCache) -> FlowStress {
         let r = self.regime(p.plastic_strain_rate);
+        let (t0, tm) = (self.reference_temperature, self.melting_temperature);
         product(
             strain_term(self.a, self.b, self.n, p.plastic_strain),
             rate_term(r.c, r.reference_rate, p.plastic_strain_rate),
-            cache.factor(p.temperature, || self.thermal(p.temperature)),
+            cache.factor(p.temperature, || {
+                thermal_term(self.m, t0, tm, p.temperature)
+            }),
         )
     }
 
