@@ -91,4 +91,13 @@ pub trait Hardening: Send + Sync + std::fmt::Debug {
 
     /// Temperature (K) at and above which the material carries no deviatoric stress.
     fn melting_temperature(&self) -> f64;
+
+    /// A plastic strain rate (1/s) at which the flow stress jumps, if the law has one (a law
+    /// whose rate constants switch there): the return mapping then tests whether the
+    /// consistency condition has its root at the jump instead of closing a bracket on it by
+    /// bisection. The default has none.
+    #[inline]
+    fn rate_jump(&self) -> Option<f64> {
+        None
+    }
 }

@@ -184,6 +184,14 @@ impl Hardening for BilinearRateJohnsonCook {
     fn melting_temperature(&self) -> f64 {
         self.melting_temperature
     }
+
+    #[inline]
+    fn rate_jump(&self) -> Option<f64> {
+        let (lo, hi) = (self.low, self.high);
+        // The factor is continuous where both regimes agree at the switch.
+        let at = |r: RateRegime| rate_term(r.c, r.reference_rate, self.switch_rate).0;
+        (at(lo) != at(hi)).then_some(self.switch_rate)
+    }
 }
 
 /// The built-in hardening laws, as stored in material files.
@@ -226,6 +234,14 @@ impl Hardening for HardeningLaw {
         match self {
             HardeningLaw::JohnsonCook(h) => h.melting_temperature,
             HardeningLaw::BilinearRateJohnsonCook(h) => h.melting_temperature,
+        }
+    }
+
+    #[inline]
+    fn rate_jump(&self) -> Option<f64> {
+        match self {
+            HardeningLaw::JohnsonCook(h) => h.rate_jump(),
+            HardeningLaw::BilinearRateJohnsonCook(h) => h.rate_jump(),
         }
     }
 }
@@ -274,6 +290,20 @@ mod tests {
     fn sigma<H: Hardening>(h: &H, eps: f64, rate: f64, t: f64) -> f64 {
         h.flow_stress(&HardeningInput::new(eps, rate, t))
             .yield_stress
+    }
+
+    /// Only a bilinear law whose two regimes disagree at the switch has a rate jump.
+    #[test]
+    fn only_a_discontinuous_rate_law_reports_a_jump() {
+        assert_eq!(HardeningLaw::JohnsonCook(copper()).rate_jump(), None);
+        assert_eq!(
+            HardeningLaw::BilinearRateJohnsonCook(peek()).rate_jump(),
+            Some(100.0)
+        );
+        // The same constants above and below the switch: one law, no jump.
+        let mut continuous = peek();
+        continuous.high = continuous.low;
+        assert_eq!(continuous.rate_jump(), None);
     }
 
     /// The cached evaluation gives the uncached one's bits, with one cache carried through

@@ -59,6 +59,7 @@ pub struct ReturnMapping {
 ///
 /// `state` is passed through to the hardening law.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn radial_return_with_state<H: Hardening + ?Sized>(
     law: &H,
     trial: SymTensor,
@@ -68,6 +69,41 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
     dt: f64,
     state: &[f64],
     settings: &ReturnSettings,
+) -> ReturnMapping {
+    radial_return_warm(
+        law,
+        trial,
+        shear_modulus,
+        plastic_strain,
+        temperature,
+        dt,
+        state,
+        settings,
+        f64::NAN,
+    )
+}
+
+/// Iterations after which a return whose law jumps in rate tests for its root at the jump
+/// (a return with a root converges well within them).
+const JUMP_TEST: u32 = 8;
+
+/// [`radial_return_with_state`] started from the plastic increment `guess` instead of the
+/// perfectly plastic estimate at the flow stress of zero rate: a solver's estimate from the
+/// previous step (the plastic rate it had, or the over-stress of the trial over the old
+/// stress) is usually within a few per cent of the root and saves iterations. Any value
+/// may be given; one outside the bracket `(0, q*/3G)`, or NaN, is ignored. The result
+/// agrees with the cold start to the tolerance of the residual.
+#[allow(clippy::too_many_arguments)]
+pub fn radial_return_warm<H: Hardening + ?Sized>(
+    law: &H,
+    trial: SymTensor,
+    shear_modulus: f64,
+    plastic_strain: f64,
+    temperature: f64,
+    dt: f64,
+    state: &[f64],
+    settings: &ReturnSettings,
+    guess: f64,
 ) -> ReturnMapping {
     let q_trial = (1.5 * trial.dot(&trial)).sqrt();
     // The temperature is fixed: a law forms its temperature factor once.
@@ -101,8 +137,13 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
     // f(lo) > 0 and f(hi) <= 0 throughout.
     let mut lo = 0.0;
     let mut hi = q_trial / three_g;
-    // Start from the perfectly plastic estimate at the current flow stress.
-    let mut de = ((q_trial - y0.yield_stress) / three_g).clamp(0.0, hi);
+    // Start from the guess, or from the perfectly plastic estimate at the flow stress of
+    // zero rate.
+    let mut de = if guess > lo && guess < hi {
+        guess
+    } else {
+        ((q_trial - y0.yield_stress) / three_g).clamp(0.0, hi)
+    };
     let tol = settings.tolerance * q_trial;
     let (mut f, mut y) = residual(de);
     let mut iterations = 1;
@@ -112,6 +153,29 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
             lo = de;
         } else {
             hi = de;
+        }
+        if iterations == JUMP_TEST {
+            let sides = law.rate_jump().and_then(|j| jump_increments(j, dt));
+            if let Some((below, above)) = sides {
+                if below > lo && above < hi {
+                    if residual(above).0 > 0.0 {
+                        lo = above;
+                    } else if residual(below).0 <= 0.0 {
+                        hi = below;
+                    } else {
+                        // No root: the rate sits at the jump and the stress inside it.
+                        let q = q_trial - three_g * above;
+                        return ReturnMapping {
+                            deviatoric_stress: trial.scale(q / q_trial),
+                            plastic_increment: above,
+                            plastic_work: q * above,
+                            yield_stress: q,
+                            iterations: iterations + 2,
+                        };
+                    }
+                    iterations += 2;
+                }
+            }
         }
         let rate_slope = if dt > 0.0 {
             y.d_plastic_strain_rate / dt
@@ -160,6 +224,30 @@ pub fn radial_return_with_state<H: Hardening + ?Sized>(
         yield_stress: y.yield_stress,
         iterations,
     }
+}
+
+/// The two plastic increments on either side of the rate `jump` for step `dt`: the
+/// largest whose rate `Δε/Δt` lies below it and the next one up, whose rate does not
+/// (`None` where `jump · dt` is not a positive number).
+fn jump_increments(jump: f64, dt: f64) -> Option<(f64, f64)> {
+    let mut above = jump * dt;
+    if !(above.is_finite() && above > 0.0) {
+        return None;
+    }
+    // The neighbouring doubles of a positive finite number (`next_up`, `next_down`).
+    let up = |x: f64| f64::from_bits(x.to_bits() + 1);
+    let down = |x: f64| f64::from_bits(x.to_bits() - 1);
+    // The product is within an ulp or two of the boundary.
+    for _ in 0..4 {
+        if above / dt < jump {
+            above = up(above);
+        }
+        if down(above) / dt >= jump {
+            above = down(above);
+        }
+    }
+    let below = down(above);
+    (below / dt < jump && above / dt >= jump).then_some((below, above))
 }
 
 /// [`radial_return_with_state`] for a law with no extra state and default settings.
@@ -382,6 +470,98 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn warm(
+        h: &HardeningLaw,
+        s: SymTensor,
+        g: f64,
+        ep: f64,
+        t: f64,
+        dt: f64,
+        guess: f64,
+    ) -> ReturnMapping {
+        radial_return_warm(h, s, g, ep, t, dt, &[], &ReturnSettings::default(), guess)
+    }
+
+    /// A warm start from any guess, in the bracket or not, agrees with the cold start, and a
+    /// guess a few per cent off the root converges in a few iterations.
+    #[test]
+    fn a_warm_start_agrees_with_the_cold_start_for_any_guess() {
+        for name in ["copper", "peek"] {
+            let (h, g, _) = law(name);
+            let t0 = h.reference_temperature();
+            for eqps in [0.0, 0.05, 0.5, 2.0] {
+                for over in [1.0001, 1.01, 1.3, 3.0] {
+                    for t in [t0, t0 + 150.0] {
+                        for dt in [1e-9, 2e-8, 1e-6] {
+                            let y0 = sigma(&h, eqps, 0.0, t);
+                            let trial =
+                                deviator_with_q([2.0, -1.0, -1.0, 0.3, 0.0, -0.2], over * y0);
+                            let cold = radial_return(&h, trial, g, eqps, t, dt);
+                            let de = cold.plastic_increment;
+                            let case = format!("{name} ε_p {eqps} over {over} T {t} dt {dt}");
+                            for guess in [0.0, 1.1 * de, 0.5 * de, 1.0, -1.0, f64::NAN] {
+                                let r = warm(&h, trial, g, eqps, t, dt, guess);
+                                assert!(
+                                    (r.plastic_increment - de).abs() <= 1e-7 * de,
+                                    "{case} guess {guess}: {} against {de}",
+                                    r.plastic_increment
+                                );
+                                let ds = (r.deviatoric_stress - cold.deviatoric_stress).norm();
+                                assert!(ds <= 1e-9 * trial.norm(), "{case} guess {guess}");
+                            }
+                            let close = warm(&h, trial, g, eqps, t, dt, 1.03 * de);
+                            assert!(
+                                close.iterations <= 5,
+                                "{case}: {} iterations from a close guess, {} cold",
+                                close.iterations,
+                                cold.iterations
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Where the trial stress puts the end of the step inside PEEK's jump at its switch rate
+    /// (Table 1's law jumps by 3.8 % at 100 1/s), the consistency condition has no root:
+    /// the return stops on the jump, with the rate at the switch and the stress q* − 3GΔε
+    /// inside the jump, a few evaluations after its test. Roots just beside the jump are
+    /// still found.
+    #[test]
+    fn a_return_onto_the_rate_jump_stops_on_it() {
+        let (h, g, _) = law("peek");
+        let (eqps, t, dt) = (0.2, 350.0, 1e-9);
+        let de_s = 100.0 * dt;
+        let below = sigma(&h, eqps + de_s, 100.0 * (1.0 - 1e-12), t);
+        let above = sigma(&h, eqps + de_s, 100.0, t);
+        assert!(above > 1.03 * below);
+        for frac in [0.01, 0.5, 0.99] {
+            let q_end = below + frac * (above - below);
+            let trial = deviator_with_q([1.0, -0.3, 0.2, 0.5, -0.1, 0.4], q_end + 3.0 * g * de_s);
+            let r = radial_return(&h, trial, g, eqps, t, dt);
+            let rate = r.plastic_increment / dt;
+            assert!(
+                rate >= 100.0 && (r.plastic_increment - de_s).abs() <= 4.0 * f64::EPSILON * de_s
+            );
+            let q = r.deviatoric_stress.von_mises();
+            assert_relative_eq!(q, q_end, max_relative = 1e-12);
+            assert!(r.iterations <= JUMP_TEST + 2, "{} iterations", r.iterations);
+            assert_relative_eq!(r.yield_stress, q, max_relative = 1e-14);
+            assert_eq!(r.plastic_work, r.yield_stress * r.plastic_increment);
+        }
+        for rate in [99.0, 100.0 * (1.0 - 1e-6), 100.0 * (1.0 + 1e-6), 101.0] {
+            let de = rate * dt;
+            let y = sigma(&h, eqps + de, rate, t);
+            let trial = deviator_with_q([1.0, -0.3, 0.2, 0.5, -0.1, 0.4], y + 3.0 * g * de);
+            let r = radial_return(&h, trial, g, eqps, t, dt);
+            assert_relative_eq!(r.plastic_increment, de, max_relative = 1e-6);
+            let q = r.deviatoric_stress.von_mises();
+            assert_relative_eq!(q, y, max_relative = 1e-11);
         }
     }
 
