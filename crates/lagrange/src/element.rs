@@ -6,13 +6,12 @@
 //! the pressure comes from the equation of state at `ρ/ρ0 = V0/V`; plastic work heats
 //! the element; forces `f_a = (σ − q I) b_a` plus hourglass forces; the stable step.
 
-use coldspray_material::{Material, SymTensor};
+use coldspray_material::{Material, ReturnSettings, SymTensor, radial_return_warm};
 
 use crate::bulk_viscosity;
 use crate::error::LagrangeError;
 use crate::hex8::{characteristic_length, gradient};
 use crate::hourglass::{self, HourglassScale};
-use crate::return_mapping::radial_return_warm;
 use crate::settings::{SolverSettings, StressRate};
 use crate::stress_rate::{Mat3, jaumann, mul_transpose, polar_rotation, rotate};
 
@@ -158,7 +157,17 @@ pub(crate) fn update(
         trial
     } else {
         let guess = cache.plastic_rate * dt;
-        let r = radial_return_warm(&m.hardening, trial, g, *st.eqps, t, dt, guess);
+        let r = radial_return_warm(
+            &m.hardening,
+            trial,
+            g,
+            *st.eqps,
+            t,
+            dt,
+            &[],
+            &ReturnSettings::default(),
+            guess,
+        );
         *st.yield_cache = YieldCache {
             yield_stress: if r.iterations == 0 {
                 r.yield_stress

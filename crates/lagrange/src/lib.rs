@@ -20,7 +20,6 @@ pub mod energy;
 pub mod error;
 pub mod hex8;
 pub mod hourglass;
-pub mod return_mapping;
 pub mod rigid_wall;
 pub mod settings;
 pub mod solid;
