@@ -43,7 +43,7 @@
 
 use std::ops::Range;
 
-use coldspray_material::{Material, SymTensor, radial_return};
+use coldspray_material::{Material, ReturnSettings, SymTensor, radial_return_warm};
 use rayon::prelude::*;
 
 use crate::boundary::{Boundaries, Boundary};
@@ -622,7 +622,21 @@ impl StressKernel<'_> {
             0.5 * (rot[1][2] + rot[2][1]) + 2.0 * g * dt * dev[4],
             0.5 * (rot[2][0] + rot[0][2]) + 2.0 * g * dt * dev[5],
         ]);
-        let rr = radial_return(&mat.hardening, trial, g, ep_old, t_old, dt);
+        // Started from the over-stress of the trial over the old stress: in plastic flow the
+        // old stress sits at the flow stress of the old rate, close to the new one.
+        let mises = |s: &SymTensor| (1.5 * s.dot(s)).sqrt();
+        let over = mises(&trial) - mises(&s_old);
+        let rr = radial_return_warm(
+            &mat.hardening,
+            trial,
+            g,
+            ep_old,
+            t_old,
+            dt,
+            &[],
+            &ReturnSettings::default(),
+            over / (3.0 * g),
+        );
         let s_new = rr.deviatoric_stress;
         let dw_dev = 0.5 * (s_old + s_new).dot(d_dev) * dt;
         let rho_mid = 0.5 * (rho + rho_new);
