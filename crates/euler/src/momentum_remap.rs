@@ -124,7 +124,8 @@ impl EulerSolver {
             }
             g
         };
-        let lanes = (d > 0 && self.four_lanes).then(|| MomentumLanes {
+        let lanes = self.four_lanes.then(|| MomentumLanes {
+            along: d == 0,
             vel,
             m_old,
             cutoff,
@@ -250,7 +251,7 @@ impl EulerSolver {
                 // The four-lane kernel: node `l` of four interior lines side by side, along
                 // y or z away from the line ends; false (nothing written) where a lane needs
                 // the scalar kernel, which then takes the four.
-                let interior_sheet = lanes.is_some() && t >= 1 && t + 1 < nn[3 - d];
+                let interior_sheet = d > 0 && lanes.is_some() && t >= 1 && t + 1 < nn[3 - d];
                 let fast_l = |l: usize| interior_sheet && l >= 2 && l + 2 <= nd;
                 let fast_x = |x: usize| x >= 1 && x + 4 < width;
                 let four = |group: &mut [NodeLine], l: usize| -> bool {
@@ -300,6 +301,46 @@ impl EulerSolver {
                 };
                 // Whether the step skips the nodes at position `l` along the sweep.
                 let skipped = |l: usize| Quiet::in_sweep(&quiet.node, nn[1], d, t, l);
+                // An interior x-line: its nodes 2 ..= n − 2 four at a time.
+                if d == 0 && !skipped(0) && ta >= 1 && ta + 1 < nn[1] && tb >= 1 && tb + 1 < nn[2] {
+                    if let Some(lanes) = &lanes {
+                        let line = &mut lines[0];
+                        let nb = geo.node(line.start);
+                        let rows = line.rows;
+                        let c8 = geo.cell([0, ta - 1, tb - 1]);
+                        let mut l = 0;
+                        while l <= nd {
+                            if l < 2 || l + 5 > nd {
+                                node_step(line, l);
+                                l += 1;
+                                continue;
+                            }
+                            match lanes.along_x(nb, l, &rows, c8 + l - 1) {
+                                Some(out) => {
+                                    for b in 0..4 {
+                                        let v = [out.v[0][b], out.v[1][b], out.v[2][b]];
+                                        // SAFETY: node nb + l + b lies on this task's line.
+                                        unsafe {
+                                            next_v.write(nb + l + b, v);
+                                            mass_new.write(nb + l + b, out.mass[b]);
+                                            diag_set.write(nb + l + b, false);
+                                        }
+                                    }
+                                    line.g_lo = out.g_last;
+                                    line.g_hi = edge_flux(&rows, l as isize + 4);
+                                    line.w_prev = Some(out.w_last);
+                                }
+                                None => {
+                                    for b in 0..4 {
+                                        node_step(line, l + b);
+                                    }
+                                }
+                            }
+                            l += 4;
+                        }
+                        return;
+                    }
+                }
                 for l in 0..=nd {
                     if skipped(l) {
                         // Nothing crosses the faces of a skipped node; the face above
@@ -348,9 +389,13 @@ impl EulerSolver {
     }
 }
 
-/// What the four-lane momentum kernel reads in a sweep along y or z: lane `x` is the node
-/// line at `x` of a sheet, its nodes `n0 + x + l s` along the sweep.
+/// What the four-lane momentum kernel reads. In a sweep along y or z lane `x` is the node
+/// line at `x` of a sheet, its nodes `n0 + x + l s` along the sweep; along x lane `b` is
+/// node `l + b` of one line, and the faces of the lanes are `e + b`.
 struct MomentumLanes<'a> {
+    /// Whether the lanes lie along the sweep (x: four successive nodes of one line, whose
+    /// widths differ) rather than across it (y, z: one node of four lines side by side).
+    along: bool,
     vel: &'a [[f64; 3]],
     m_old: &'a [f64],
     cutoff: &'a [f64],
@@ -397,8 +442,9 @@ impl MomentumLanes<'_> {
         g
     }
 
-    /// The upwind velocity of the mass `g` crossing face `e` (1 ≤ e ≤ n_d − 2) of lines
-    /// starting at node `nb`, as `upwind` computes it.
+    /// The upwind velocity of the mass `g` crossing face `e` (1 ≤ e ≤ n_d − 2; along x
+    /// faces `e .. e + 4` with e + 5 ≤ n_d) of lines starting at node `nb`, as `upwind`
+    /// computes it.
     #[inline(always)]
     fn upwind(&self, nb: usize, e: usize, g: f64x4) -> [f64x4; 3] {
         let up = g.simd_gt(0.0);
@@ -406,7 +452,13 @@ impl MomentumLanes<'_> {
         // The donor node is e (g > 0) or e + 1; its neighbours along the line.
         let at = |k: usize| nb + k * sn;
         let pick = |f: &[f64], k: usize| up.select(ld(f, at(k)), ld(f, at(k + 1)));
-        let scalar = |f: &[f64], k: usize| up.select(f64x4::splat(f[k]), f64x4::splat(f[k + 1]));
+        let scalar = |f: &[f64], k: usize| {
+            if self.along {
+                up.select(ld(f, k), ld(f, k + 1))
+            } else {
+                up.select(f64x4::splat(f[k]), f64x4::splat(f[k + 1]))
+            }
+        };
         let m = pick(self.m_old, e);
         let r = m
             .simd_gt(0.0)
@@ -479,4 +531,40 @@ impl MomentumLanes<'_> {
         });
         FourNodes { v, g_next, w_hi }
     }
+
+    /// Nodes `l .. l + 4` (2 ≤ l, l + 5 ≤ n_x) of the interior x-line starting at node
+    /// `nb`, cell rows `rows`, whose first cell of the eight around node `l` is `c8`; `None`
+    /// where a node needs the scalar kernel (see [`Self::mass`]). Returns the new
+    /// velocities and masses, and the mass flux and upwind velocity of face `l + 3`.
+    #[inline(always)]
+    fn along_x(&self, nb: usize, l: usize, rows: &[usize; 4], c8: usize) -> Option<AlongX> {
+        debug_assert!(self.along && self.sn == 1 && self.cs == 1);
+        let n = nb + l;
+        let (g_lo, g_hi) = (self.edge_flux(rows, l - 1), self.edge_flux(rows, l));
+        let mass = self.mass(n, c8, g_lo, g_hi)?;
+        let w_lo = self.upwind(nb, l - 1, g_lo);
+        let w_hi = self.upwind(nb, l, g_hi);
+        let m0 = ld(self.m_old, n);
+        let v = std::array::from_fn(|i| {
+            let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
+            (p / mass).to_array()
+        });
+        let w_hi = w_hi.map(|c| c.to_array());
+        Some(AlongX {
+            v,
+            mass: mass.to_array(),
+            g_last: g_hi.to_array()[3],
+            w_last: [w_hi[0][3], w_hi[1][3], w_hi[2][3]],
+        })
+    }
+}
+
+/// Four successive nodes of an x-line (see [`MomentumLanes::along_x`]).
+struct AlongX {
+    /// Velocities (by component) and masses.
+    v: [[f64; 4]; 3],
+    mass: [f64; 4],
+    /// The mass flux and upwind velocity of the face above the last node.
+    g_last: f64,
+    w_last: [f64; 3],
 }
