@@ -473,7 +473,6 @@ mod tests {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn warm(
         h: &HardeningLaw,
         s: SymTensor,
