@@ -248,6 +248,18 @@ impl EulerSolver {
                     line.g_hi = g_next;
                     line.w_prev = w_next;
                 };
+                // The new velocities (by component) and masses of nodes `n .. n + 4`, none
+                // of them an end node or emptied, so without diagnostics.
+                let store_four = |n: usize, v: &[[f64; 4]; 3], mass: &[f64; 4]| {
+                    for b in 0..4 {
+                        // SAFETY: the four nodes lie on this task's lines only.
+                        unsafe {
+                            next_v.write(n + b, [v[0][b], v[1][b], v[2][b]]);
+                            mass_new.write(n + b, mass[b]);
+                            diag_set.write(n + b, false);
+                        }
+                    }
+                };
                 // The four-lane kernel: node `l` of four interior lines side by side, along
                 // y or z away from the line ends; false (nothing written) where a lane needs
                 // the scalar kernel, which then takes the four.
@@ -285,14 +297,9 @@ impl EulerSolver {
                         out.g_next.to_array(),
                         out.w_hi.map(|c| c.to_array()),
                     );
-                    let (mass, g_hi) = (mass.to_array(), g_hi.to_array());
+                    store_four(n, &v, &mass.to_array());
+                    let g_hi = g_hi.to_array();
                     for (b, line) in group.iter_mut().enumerate() {
-                        // SAFETY: node n + b lies on line b of this task's sheet only.
-                        unsafe {
-                            next_v.write(n + b, [v[0][b], v[1][b], v[2][b]]);
-                            mass_new.write(n + b, mass[b]);
-                            diag_set.write(n + b, false);
-                        }
                         line.g_lo = g_hi[b];
                         line.g_hi = g_next[b];
                         line.w_prev = Some([w_hi[0][b], w_hi[1][b], w_hi[2][b]]);
@@ -301,7 +308,8 @@ impl EulerSolver {
                 };
                 // Whether the step skips the nodes at position `l` along the sweep.
                 let skipped = |l: usize| Quiet::in_sweep(&quiet.node, nn[1], d, t, l);
-                // An interior x-line: its nodes 2 ..= n − 2 four at a time.
+                // An interior x-line: groups of four nodes from node 2 on, while a group
+                // ends by node n − 2; the other nodes one at a time.
                 if d == 0 && !skipped(0) && ta >= 1 && ta + 1 < nn[1] && tb >= 1 && tb + 1 < nn[2] {
                     if let Some(lanes) = &lanes {
                         let line = &mut lines[0];
@@ -317,15 +325,7 @@ impl EulerSolver {
                             }
                             match lanes.along_x(nb, l, &rows, c8 + l - 1) {
                                 Some(out) => {
-                                    for b in 0..4 {
-                                        let v = [out.v[0][b], out.v[1][b], out.v[2][b]];
-                                        // SAFETY: node nb + l + b lies on this task's line.
-                                        unsafe {
-                                            next_v.write(nb + l + b, v);
-                                            mass_new.write(nb + l + b, out.mass[b]);
-                                            diag_set.write(nb + l + b, false);
-                                        }
-                                    }
+                                    store_four(nb + l, &out.v, &out.mass);
                                     line.g_lo = out.g_last;
                                     line.g_hi = edge_flux(&rows, l as isize + 4);
                                     line.w_prev = Some(out.w_last);
@@ -524,12 +524,26 @@ impl MomentumLanes<'_> {
         let n = nb + l * self.sn;
         let g_next = self.edge_flux(rows, l + 1);
         let w_hi = self.upwind(nb, l, g_hi);
+        let v = self.velocities(n, mass, (g_lo, g_hi), (w_lo, &w_hi));
+        FourNodes { v, g_next, w_hi }
+    }
+
+    /// New velocities of nodes `n .. n + 4` (by component): the old momentum plus what the
+    /// masses `g_lo`, `g_hi` bring and take at the upwind velocities `w_lo`, `w_hi`, over
+    /// the new masses `mass`.
+    #[inline(always)]
+    fn velocities(
+        &self,
+        n: usize,
+        mass: f64x4,
+        (g_lo, g_hi): (f64x4, f64x4),
+        (w_lo, w_hi): (&[f64x4; 3], &[f64x4; 3]),
+    ) -> [f64x4; 3] {
         let m0 = ld(self.m_old, n);
-        let v = std::array::from_fn(|i| {
+        std::array::from_fn(|i| {
             let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
             p / mass
-        });
-        FourNodes { v, g_next, w_hi }
+        })
     }
 
     /// Nodes `l .. l + 4` (2 ≤ l, l + 5 ≤ n_x) of the interior x-line starting at node
@@ -544,11 +558,9 @@ impl MomentumLanes<'_> {
         let mass = self.mass(n, c8, g_lo, g_hi)?;
         let w_lo = self.upwind(nb, l - 1, g_lo);
         let w_hi = self.upwind(nb, l, g_hi);
-        let m0 = ld(self.m_old, n);
-        let v = std::array::from_fn(|i| {
-            let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
-            (p / mass).to_array()
-        });
+        let v = self
+            .velocities(n, mass, (g_lo, g_hi), (&w_lo, &w_hi))
+            .map(|c| c.to_array());
         let w_hi = w_hi.map(|c| c.to_array());
         Some(AlongX {
             v,
