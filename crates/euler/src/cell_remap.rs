@@ -23,8 +23,8 @@
 //! x in memory order, holding the face records of the current and the next row of faces.
 //! Every face is computed once, while the donor's neighbours are still in cache, and the
 //! end faces are kept for the outflow ledger. The records are stored by field, so the
-//! four-lane kernels of [`crate::pure_rows`] take four faces or cells of one material at a
-//! time; the scalar kernels take the rest. The kernels are monomorphised over the number
+//! eight-lane kernels of [`crate::pure_rows`] take eight faces or cells of one material at
+//! a time; the scalar kernels take the rest. The kernels are monomorphised over the number
 //! of materials. A cell through which nothing flows is copied to the next buffer, once per
 //! step: the next sweep finds it in both buffers.
 
@@ -91,7 +91,7 @@ pub(crate) struct SweepView<'a> {
 }
 
 impl SweepView<'_> {
-    /// The fields of the one material, for the four-lane kernels.
+    /// The fields of the one material, for the eight-lane kernels.
     fn pure_input(&self) -> PureInput<'_> {
         PureInput {
             vol: self.vol[0],
@@ -373,7 +373,7 @@ struct SweepOut<'a> {
 }
 
 impl<'a> SweepOut<'a> {
-    /// Where the four-lane kernels write, for one material.
+    /// Where the eight-lane kernels write, for one material.
     fn pure_output(&self) -> PureOutput<'a> {
         PureOutput {
             vol: self.nvol[0].unwrap(),
@@ -482,7 +482,7 @@ const RECORD_MAX: usize = 3 + MAX_MATERIALS * (2 + SPECIFIC);
 /// gives each task a sheet of lines (see [`sheets`]), and it marches along the sweep axis
 /// holding the records of the current and the next row of faces, so every face is
 /// computed once and its donor's neighbours are still in cache. The records are stored by
-/// field (field `f` of face `x` of a row at `f · width + x`), so the four-lane kernels of
+/// field (field `f` of face `x` of a row at `f · width + x`), so the eight-lane kernels of
 /// [`crate::pure_rows`] read and write them in memory order; they take the faces and cells
 /// of one material away from the grid ends, the scalar kernels the rest. The rows of cells
 /// the step skips (`skip`, per x-row) are not updated, and a face between two of them is
@@ -491,7 +491,7 @@ fn march<const NM: usize>(
     view: &SweepView,
     out: &SweepOut,
     skip: &[bool],
-    four_lanes: bool,
+    lanes: bool,
     faces: &mut [f64],
     ends: &Shared<EndFlux>,
 ) {
@@ -527,7 +527,7 @@ fn march<const NM: usize>(
         }
         out.update::<NM>(view, ijk, &a[..plen], &b[..plen]);
     };
-    let pure = (NM == 1 && four_lanes).then(|| view.pure_input());
+    let pure = (NM == 1 && lanes).then(|| view.pure_input());
     let pure_out = pure.as_ref().map(|_| out.pure_output());
     let n = geo.n;
     let (h, inv) = (&geo.h, &geo.inv_dxc);
@@ -547,7 +547,7 @@ fn march<const NM: usize>(
                     if skip[j + n[1] * k] {
                         continue;
                     }
-                    // Faces 2 ..= n − 2 four at a time, lane x at face 2 + x.
+                    // Faces 2 ..= n − 2 eight at a time, lane x at face 2 + x.
                     let fast = groups(n[0].saturating_sub(3));
                     let mut l = 1;
                     if let Some(inp) = &pure {
@@ -574,7 +574,7 @@ fn march<const NM: usize>(
                         }
                         for g in 0..fast {
                             let x = LANES * g;
-                            let left = pure_rows::faces4(inp, &row, x, rec, rw, 2);
+                            let left = pure_rows::faces_lanes(inp, &row, x, rec, rw, 2);
                             for b in 0..LANES {
                                 if left & (1 << b) != 0 {
                                     face(ijk(2 + x + b), rec, rw, 2 + x + b);
@@ -587,7 +587,7 @@ fn march<const NM: usize>(
                         face(ijk(l), rec, rw, l);
                         l += 1;
                     }
-                    // Cells 1 ..= n − 2 four at a time where something crosses.
+                    // Cells 1 ..= n − 2 eight at a time where something crosses.
                     let lo = Records {
                         rec,
                         stride: rw,
@@ -606,8 +606,8 @@ fn march<const NM: usize>(
                         for g in 0..groups(n[0].saturating_sub(2)) {
                             let x = LANES * g;
                             if pure_rows::all_cross(&lo1, &hi1, x) {
-                                // SAFETY: this row is this task's, and cell x + 4 ≤ n − 1.
-                                unsafe { pure_rows::update4(inp, po, c0, 1, x, &lo1, &hi1) };
+                                // SAFETY: this row is this task's, and cell x + LANES ≤ n − 1.
+                                unsafe { pure_rows::update_lanes(inp, po, c0, 1, x, &lo1, &hi1) };
                             } else {
                                 for b in 0..LANES {
                                     update(ijk(1 + x + b), &lo, &hi, 1 + x + b);
@@ -634,7 +634,7 @@ fn march<const NM: usize>(
             let (mut lo, mut hi) = buf.split_at_mut(width * plen);
             let ijk =
                 |x: usize, l: usize| -> [usize; 3] { if d == 1 { [x, l, t] } else { [x, t, l] } };
-            // The faces of row `l`: four at a time away from the grid ends.
+            // The faces of row `l`: eight at a time away from the grid ends.
             let face_row = |l: usize, rec: &mut [f64]| {
                 let mut x = 0;
                 if let Some(inp) = pure.as_ref().filter(|_| l >= 2 && l + 2 <= n[d]) {
@@ -664,7 +664,7 @@ fn march<const NM: usize>(
                     };
                     for g in 0..groups(width) {
                         let x0 = LANES * g;
-                        let left = pure_rows::faces4(inp, &row, x0, rec, width, 0);
+                        let left = pure_rows::faces_lanes(inp, &row, x0, rec, width, 0);
                         for b in 0..LANES {
                             if left & (1 << b) != 0 {
                                 face(ijk(x0 + b, l), rec, width, x0 + b);
@@ -708,7 +708,7 @@ fn march<const NM: usize>(
                                 if pure_rows::all_cross(&a, &b, x0) {
                                     // SAFETY: this row is this task's, the neighbours
                                     // along the sweep are inside the grid.
-                                    unsafe { pure_rows::update4(inp, po, c0, cs, x0, &a, &b) };
+                                    unsafe { pure_rows::update_lanes(inp, po, c0, cs, x0, &a, &b) };
                                 } else {
                                     for x in x0..x0 + LANES {
                                         update(ijk(x, l), &a, &b, x);
@@ -930,7 +930,7 @@ impl EulerSolver {
         };
         let faces = &mut self.scratch.faces;
         let ends = Shared::new(&mut self.scratch.end_flux);
-        let (skip, lanes) = (&self.quiet.cell, self.four_lanes);
+        let (skip, lanes) = (&self.quiet.cell, self.vector_kernels);
         match nm {
             1 => march::<1>(&view, &out, skip, lanes, faces, &ends),
             2 => march::<2>(&view, &out, skip, lanes, faces, &ends),

@@ -45,6 +45,7 @@ use std::ops::Range;
 
 use coldspray_material::{Material, ReturnSettings, SymTensor, radial_return_warm};
 use rayon::prelude::*;
+use wide::f64x8;
 
 use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
@@ -53,21 +54,48 @@ use crate::par::{CHUNK, Shared, ordered_sum};
 use crate::solver::{CellForce, DIAG, EulerSolver, StableStep, norm};
 use crate::state::MAX_MATERIALS;
 
-/// Corner signs `s_a = (2 b_x − 1, 2 b_y − 1, 2 b_z − 1)` of corner `a = b_x + 2 b_y + 4 b_z`.
+/// The corner signs by axis, `SIGNS[j][a] = s_a^j = 2 b_j − 1` of corner
+/// `a = b_x + 2 b_y + 4 b_z`.
+const SIGNS: [[f64; 8]; 3] = {
+    let mut out = [[0.0; 8]; 3];
+    let mut a = 0;
+    while a < 8 {
+        let mut j = 0;
+        while j < 3 {
+            out[j][a] = if (a >> j) & 1 == 1 { 1.0 } else { -1.0 };
+            j += 1;
+        }
+        a += 1;
+    }
+    out
+};
+
+/// The hourglass base vectors of a box by mode, `GAMMA[α][a] = Γ_α^a`:
+/// `Γ = (s_y s_z, s_x s_z, s_x s_y, s_x s_y s_z)`.
+const GAMMA: [[f64; 8]; 4] = {
+    let s = SIGNS;
+    let mut out = [[0.0; 8]; 4];
+    let mut a = 0;
+    while a < 8 {
+        out[0][a] = s[1][a] * s[2][a];
+        out[1][a] = s[0][a] * s[2][a];
+        out[2][a] = s[0][a] * s[1][a];
+        out[3][a] = s[0][a] * s[1][a] * s[2][a];
+        a += 1;
+    }
+    out
+};
+
+/// Corner signs `s_a` of corner `a` (see [`SIGNS`]).
 #[inline]
 pub(crate) fn corner_signs(a: usize) -> [f64; 3] {
-    [
-        if a & 1 == 1 { 1.0 } else { -1.0 },
-        if a & 2 == 2 { 1.0 } else { -1.0 },
-        if a & 4 == 4 { 1.0 } else { -1.0 },
-    ]
+    [SIGNS[0][a], SIGNS[1][a], SIGNS[2][a]]
 }
 
-/// Hourglass base vectors of a box at corner `a`.
+/// Hourglass base vectors of a box at corner `a` (see [`GAMMA`]).
 #[inline]
 pub(crate) fn hourglass_vector(a: usize) -> [f64; 4] {
-    let s = corner_signs(a);
-    [s[1] * s[2], s[0] * s[2], s[0] * s[1], s[0] * s[1] * s[2]]
+    [GAMMA[0][a], GAMMA[1][a], GAMMA[2][a], GAMMA[3][a]]
 }
 
 /// Outcome of the stress-update pass of one cell (combined deterministically).
@@ -202,8 +230,7 @@ impl<'a> CellRows<'a> {
     }
 
     /// Add to `f` the forces on node `i` of the row from the cells around it, in the order
-    /// of the node's corner index in them (`A` is the corner index, a constant so that the
-    /// signs fold away).
+    /// of the node's corner index in them (`A` is the corner index).
     #[inline(always)]
     fn add_corner<const A: usize>(&self, i: usize, f: &mut [f64; 3]) {
         let (bx, r) = (A & 1, A >> 1);
@@ -211,9 +238,9 @@ impl<'a> CellRows<'a> {
         let Some(ci) = i.checked_sub(bx).filter(|&ci| ci < row.len()) else {
             return;
         };
-        let fa = corner_force(&row[ci], A);
+        let fa = &row[ci].corner;
         for d in 0..3 {
-            f[d] += fa[d];
+            f[d] += fa[d][A];
         }
     }
 
@@ -243,24 +270,24 @@ fn traction(sg: [f64; 6], area: [f64; 3]) -> [[f64; 3]; 3] {
     std::array::from_fn(|i| std::array::from_fn(|j| rows[i][j] * area[j]))
 }
 
-/// Force of one cell on its corner `a`: a quarter of the traction on each face through
-/// the corner, and the hourglass resistance.
+/// Forces of one cell on its eight corners, `f[i][a]` (N), from its tractions `t`
+/// ([`traction`]) and hourglass resistances `hg[α][i]`: a quarter of the traction on each
+/// face through the corner, less the hourglass resistance. The corners side by side, so
+/// the loop over them vectorises.
 #[inline(always)]
-fn corner_force(cf: &CellForce, a: usize) -> [f64; 3] {
-    let s = corner_signs(a);
-    let g = hourglass_vector(a);
-    let t = &cf.traction;
-    // Component by component, so the loops over i vectorise.
-    let mut f = [0.0; 3];
-    for i in 0..3 {
-        f[i] = -0.25 * (t[i][0] * s[0] + t[i][1] * s[1] + t[i][2] * s[2]);
-    }
-    for al in 0..4 {
-        for i in 0..3 {
-            f[i] -= cf.hourglass[al][i] * g[al];
+fn corner_forces(t: &[[f64; 3]; 3], hg: &[[f64; 3]; 4], f: &mut [[f64; 8]; 3]) {
+    let signs = SIGNS.map(f64x8::from_array);
+    let gamma = GAMMA.map(f64x8::from_array);
+    for (i, fi) in f.iter_mut().enumerate() {
+        let r = t[i];
+        let sum = (f64x8::splat(r[0]) * signs[0] + f64x8::splat(r[1]) * signs[1])
+            + f64x8::splat(r[2]) * signs[2];
+        let mut x = sum * -0.25;
+        for al in 0..4 {
+            x -= f64x8::splat(hg[al][i]) * gamma[al];
         }
+        *fi = x.to_array();
     }
-    f
 }
 
 /// Dashpot coefficients (N·s/m) per component of the node at `nijk` from the
@@ -795,11 +822,10 @@ impl EulerSolver {
                             (hourglass, power) = hourglass_resistance(&nodes.corners(i), coef);
                         }
                         let (hx, hy, hz) = (geo.h[0][i], geo.h[1][j], geo.h[2][k]);
-                        forces[c - start] = CellForce {
-                            traction: traction(stress, [hy * hz, hx * hz, hx * hy]),
-                            hourglass,
-                            impedance,
-                        };
+                        let t = traction(stress, [hy * hz, hx * hz, hx * hy]);
+                        let out = &mut forces[c - start];
+                        corner_forces(&t, &hourglass, &mut out.corner);
+                        out.impedance = impedance;
                         work += power * dt_v;
                     }
                 });

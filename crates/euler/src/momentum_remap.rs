@@ -13,7 +13,20 @@ use rayon::prelude::*;
 use wide::f64x4;
 
 use crate::par::{Shared, chunked_sum};
-use crate::pure_rows::{ld, van_leer};
+/// Four consecutive entries of `s` from `i`.
+#[inline(always)]
+fn ld(s: &[f64], i: usize) -> f64x4 {
+    let a: [f64; 4] = s[i..i + 4].try_into().unwrap();
+    f64x4::from_array(a)
+}
+
+/// Van Leer's slope on four lanes.
+#[inline(always)]
+fn van_leer(dl: f64x4, dr: f64x4) -> f64x4 {
+    let p = dl * dr;
+    let s = (p * 2.0) / (dl + dr);
+    p.simd_gt(0.0).select(s, f64x4::ZERO)
+}
 use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
@@ -124,7 +137,7 @@ impl EulerSolver {
             }
             g
         };
-        let lanes = self.four_lanes.then(|| MomentumLanes {
+        let lanes = self.vector_kernels.then(|| MomentumLanes {
             along: d == 0,
             vel,
             m_old,

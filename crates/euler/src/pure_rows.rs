@@ -1,8 +1,8 @@
-//! Four-lane kernels of a cell sweep ([`crate::cell_remap`]) for rows of one material.
+//! Eight-lane kernels of a cell sweep ([`crate::cell_remap`]) for rows of one material.
 //!
 //! In a grid of one material (the paper's polymer beside void) most faces of a sweep have
 //! a donor filled with the material (no Youngs plane) and both neighbours holding it.
-//! These kernels compute four such faces, or update four cells, at a time with `f64x4`,
+//! These kernels compute eight such faces, or update eight cells, at a time with `f64x8`,
 //! along a row in memory order: the faces of an x-row in a sweep along x, a row of faces
 //! normal to the sweep otherwise. Each lane does the operations of the scalar kernels
 //! ([`crate::cell_remap::SweepView::face_flux`], the sweep update) in the same order, with
@@ -10,34 +10,34 @@
 //! selects do not cover (a mixed or empty donor, a cell through which nothing crosses)
 //! is left to the scalar kernel.
 
-use wide::f64x4;
+use wide::f64x8;
 
 use crate::cell_remap::packed;
 use crate::par::Shared;
 use crate::state::SPECIFIC;
 
 /// Lanes per vector.
-pub(crate) const LANES: usize = 4;
+pub(crate) const LANES: usize = 8;
 
-/// Four consecutive entries of `s` from `i`.
+/// [`LANES`] consecutive entries of `s` from `i`.
 #[inline(always)]
-pub(crate) fn ld(s: &[f64], i: usize) -> f64x4 {
+pub(crate) fn ld(s: &[f64], i: usize) -> f64x8 {
     let a: [f64; LANES] = s[i..i + LANES].try_into().unwrap();
-    f64x4::from_array(a)
+    f64x8::from_array(a)
 }
 
-/// Store four lanes into `s` from `i`.
+/// Store the lanes into `s` from `i`.
 #[inline(always)]
-fn st(s: &mut [f64], i: usize, v: f64x4) {
+fn st(s: &mut [f64], i: usize, v: f64x8) {
     s[i..i + LANES].copy_from_slice(v.as_array());
 }
 
-/// Van Leer's slope ([`crate::van_leer::van_leer_slope`]) on four lanes.
+/// Van Leer's slope ([`crate::van_leer::van_leer_slope`]) on the lanes.
 #[inline(always)]
-pub(crate) fn van_leer(dl: f64x4, dr: f64x4) -> f64x4 {
+pub(crate) fn van_leer(dl: f64x8, dr: f64x8) -> f64x8 {
     let p = dl * dr;
     let s = (p * 2.0) / (dl + dr);
-    p.simd_gt(0.0).select(s, f64x4::ZERO)
+    p.simd_gt(0.0).select(s, f64x8::ZERO)
 }
 
 /// A per-lane quantity of a row: varying along it, or the same for every lane.
@@ -51,10 +51,10 @@ pub(crate) enum Lane<'a> {
 
 impl Lane<'_> {
     #[inline(always)]
-    fn at(self, x: usize) -> f64x4 {
+    fn at(self, x: usize) -> f64x8 {
         match self {
             Lane::Row(s) => ld(s, x),
-            Lane::Same(v) => f64x4::splat(v),
+            Lane::Same(v) => f64x8::splat(v),
         }
     }
 }
@@ -100,12 +100,12 @@ pub(crate) struct PureInput<'a> {
     pub eps: f64,
 }
 
-/// Face records of lanes `x .. x + 4` of `row` into the record rows `rec` (field `f` of
+/// Face records of lanes `x .. x + LANES` of `row` into the record rows `rec` (field `f` of
 /// lane `x` at `rec[f * stride + at + x]`). Returns a bit per lane that the kernel could
 /// not compute (the scalar kernel must): its donor is mixed, empty, or has no slope
 /// neighbours of the material where the selects assume them.
 #[inline(always)]
-pub(crate) fn faces4(
+pub(crate) fn faces_lanes(
     inp: &PureInput,
     row: &FaceRow,
     x: usize,
@@ -115,10 +115,10 @@ pub(crate) fn faces4(
 ) -> u32 {
     let (c, s) = (row.c0 + x, row.s);
     // Mean normal velocity of the four corners, the volume through the face.
-    let corner = |o: usize| -> f64x4 {
+    let corner = |o: usize| -> f64x8 {
         let nb = row.n0 + x + o;
         let u = &inp.uvel[nb..nb + LANES];
-        f64x4::from_array([u[0][inp.d], u[1][inp.d], u[2][inp.d], u[3][inp.d]])
+        f64x8::from_array(std::array::from_fn(|b| u[b][inp.d]))
     };
     let u = (((corner(0) + corner(inp.s1)) + corner(inp.s2)) + corner(inp.s1 + inp.s2)) * 0.25;
     let area = row.area_x.at(x) * row.area;
@@ -126,7 +126,7 @@ pub(crate) fn faces4(
     let zero = phi.simd_eq(0.0);
     let up = phi.simd_gt(0.0);
     // The donor is the cell below (`up`) or above; its neighbours along the sweep.
-    let pick = |f: &[f64], below: usize| -> f64x4 { up.select(ld(f, below), ld(f, below + s)) };
+    let pick = |f: &[f64], below: usize| -> f64x8 { up.select(ld(f, below), ld(f, below + s)) };
     let (left, donor, right) = (c - s, c, c + s);
     let (vm, mm, void) = (
         pick(inp.vol, donor),
@@ -140,7 +140,7 @@ pub(crate) fn faces4(
     let vg = up.select((b.hx.at(x) * b.p) * b.q, (t.hx.at(x) * t.p) * t.q);
     let inv_l = up.select(b.inv_l.at(x), t.inv_l.at(x));
     let inv_r = up.select(b.inv_r.at(x), t.inv_r.at(x));
-    let dir = up.select(f64x4::ONE, -f64x4::ONE);
+    let dir = up.select(f64x8::ONE, -f64x8::ONE);
     let a = phi.abs();
     let sgn = phi.signum();
     let vtot = void + vm;
@@ -156,7 +156,7 @@ pub(crate) fn faces4(
         .simd_gt(0.0)
         .select(fl + ((fvoid0 - void) * (vm - fl)) / room, fl);
     fl = short.select(scaled, excess_m.select(grown, fl));
-    let fvoid = short.select(f64x4::ZERO, excess_m.select(void, fvoid0));
+    let fvoid = short.select(f64x8::ZERO, excess_m.select(void, fvoid0));
     let ok = vtot.simd_gt(0.0)
         & vm.simd_gt(0.0)
         & mm.simd_gt(0.0)
@@ -168,29 +168,29 @@ pub(crate) fn faces4(
     let rho = mm / vm;
     let slope = nb.select(
         van_leer((rho - ml / vl) * inv_l, (mr / vr - rho) * inv_r),
-        f64x4::ZERO,
+        f64x8::ZERO,
     );
-    let r = (fl / vm).min(f64x4::ONE);
-    let rho_f = (rho + (((slope * (f64x4::ONE - r)) * 0.5) * hd) * dir).max(f64x4::ZERO);
+    let r = (fl / vm).min(f64x8::ONE);
+    let rho_f = (rho + (((slope * (f64x8::ONE - r)) * 0.5) * hd) * dir).max(f64x8::ZERO);
     let mu = (fl * rho_f).min(mm);
-    let off = (((f64x4::ONE - mu / mm) * 0.5) * hd) * dir;
+    let off = (((f64x8::ONE - mu / mm) * 0.5) * hd) * dir;
     let smu = sgn * mu;
-    let put = |rec: &mut [f64], field: usize, v: f64x4| {
-        st(rec, field * stride + at + x, zero.select(f64x4::ZERO, v));
+    let put = |rec: &mut [f64], field: usize, v: f64x8| {
+        st(rec, field * stride + at + x, zero.select(f64x8::ZERO, v));
     };
     put(rec, packed::PHI, phi);
     put(rec, packed::VOID, sgn * fvoid);
-    put(rec, packed::MASS, f64x4::ZERO + smu);
+    put(rec, packed::MASS, f64x8::ZERO + smu);
     let o = packed::mat(0);
     put(rec, o, sgn * fl);
     put(rec, o + 1, smu);
     for k in 0..SPECIFIC {
         let q = inp.q[k];
         let (ql, qc, qr) = (pick(q, left), pick(q, donor), pick(q, right));
-        let sl = nb.select(van_leer((qc - ql) * inv_l, (qr - qc) * inv_r), f64x4::ZERO);
+        let sl = nb.select(van_leer((qc - ql) * inv_l, (qr - qc) * inv_r), f64x8::ZERO);
         put(rec, o + 2 + k, smu * (qc + sl * off));
     }
-    !(zero | ok).to_bitmask() & 0xf
+    !(zero | ok).to_bitmask() & ((1 << LANES) - 1)
 }
 
 /// Where the update kernel writes: the next state of the one material and the sweep's
@@ -218,12 +218,12 @@ pub(crate) struct Records<'a> {
 
 impl Records<'_> {
     #[inline(always)]
-    fn get(&self, field: usize, x: usize) -> f64x4 {
+    fn get(&self, field: usize, x: usize) -> f64x8 {
         ld(self.rec, field * self.stride + self.at + x)
     }
 }
 
-/// Whether every face of lanes `x .. x + 4` passes something on at least one side: the
+/// Whether every face of lanes `x .. x + LANES` passes something on at least one side: the
 /// update kernel's precondition (a cell through which nothing crosses is copied by the
 /// scalar update, which keeps its flags).
 #[inline(always)]
@@ -232,14 +232,14 @@ pub(crate) fn all_cross(lo: &Records, hi: &Records, x: usize) -> bool {
     !none.any()
 }
 
-/// Sweep update of cells `c0 + x .. c0 + x + 4` (neighbours along the sweep at `± s`, both
+/// Sweep update of cells `c0 + x .. c0 + x + LANES` (neighbours along the sweep at `± s`, both
 /// inside the grid) from their lower and upper face records, as the scalar update does
 /// for a cell something crosses ([`all_cross`] must hold).
 ///
 /// # Safety
-/// The cells are written by this task only, and `c0 + x + 3 + s` is a cell of the grid.
+/// The cells are written by this task only, and `c0 + x + LANES - 1 + s` is a cell of the grid.
 #[inline(always)]
-pub(crate) unsafe fn update4(
+pub(crate) unsafe fn update_lanes(
     inp: &PureInput,
     out: &PureOutput,
     c0: usize,
@@ -250,16 +250,16 @@ pub(crate) unsafe fn update4(
 ) {
     let c = c0 + x;
     let o = packed::mat(0);
-    let v_new = ((ld(inp.vol, c) + lo.get(o, x)) - hi.get(o, x)).max(f64x4::ZERO);
+    let v_new = ((ld(inp.vol, c) + lo.get(o, x)) - hi.get(o, x)).max(f64x8::ZERO);
     let m_old = ld(inp.mass, c);
     let (flux_lo, flux_hi) = (lo.get(o + 1, x), hi.get(o + 1, x));
-    let m_new = ((m_old + flux_lo) - flux_hi).max(f64x4::ZERO);
+    let m_new = ((m_old + flux_lo) - flux_hi).max(f64x8::ZERO);
     let moved = flux_lo.simd_ne(0.0) | flux_hi.simd_ne(0.0);
     let take_c = m_old.simd_gt(0.0);
     let take_l = ld(inp.mass, c - s).simd_gt(0.0);
     let take_r = ld(inp.mass, c + s).simd_gt(0.0);
     let update = m_new.simd_gt(0.0) & moved;
-    let inf = f64x4::splat(f64::INFINITY);
+    let inf = f64x8::splat(f64::INFINITY);
     // SAFETY (all writes): the caller's contract.
     unsafe {
         for k in 0..SPECIFIC {
@@ -283,11 +283,11 @@ pub(crate) unsafe fn update4(
         out.vol.write_lanes(c, v_new.to_array());
         out.mass.write_lanes(c, m_new.to_array());
         let void = ((ld(inp.void, c) + lo.get(packed::VOID, x)) - hi.get(packed::VOID, x))
-            .max(f64x4::ZERO);
+            .max(f64x8::ZERO);
         out.void.write_lanes(c, void.to_array());
         out.flo.write_lanes(c, lo.get(packed::MASS, x).to_array());
         out.fhi.write_lanes(c, hi.get(packed::MASS, x).to_array());
-        out.cmn.write_lanes(c, (f64x4::ZERO + m_new).to_array());
+        out.cmn.write_lanes(c, (f64x8::ZERO + m_new).to_array());
         out.touched.write_lanes(c, [true; LANES]);
         out.copied.write_lanes(c, [false; LANES]);
     }
@@ -301,10 +301,10 @@ mod tests {
 
     /// A PEEK block with a wavy top on a graded grid (widths change along every axis, so
     /// every lane has its own geometry), hit by a blob (PEEK, or copper as a second
-    /// material) and sheared, with rows whose lengths are not multiples of four. Returns
+    /// material) and sheared, with rows whose lengths are not multiples of the lanes. Returns
     /// the whole state as text after 60 steps (every number in its shortest round-trip
     /// form: equal text, equal bits).
-    fn run(four_lanes: bool, copper: bool) -> String {
+    fn run(lanes: bool, copper: bool) -> String {
         let n = [11, 9, 14];
         let axis = |d: usize| -> Vec<f64> {
             (0..=n[d])
@@ -325,7 +325,7 @@ mod tests {
             .with(2, 1, Boundary::Outflow);
         let mats = [testing::peek(), testing::copper()][..1 + usize::from(copper)].to_vec();
         let mut e = EulerSolver::new(grid, mats, bc, EulerSettings::default()).unwrap();
-        e.four_lanes = four_lanes;
+        e.vector_kernels = lanes;
         let state = InitialState {
             velocity: [0.0; 3],
             temperature: 296.15,
@@ -354,7 +354,7 @@ mod tests {
 
     /// The cell sweeps' kernels (one material) and the momentum sweeps' (any number).
     #[test]
-    fn four_lane_kernels_give_the_scalar_bits() {
+    fn lane_kernels_give_the_scalar_bits() {
         for copper in [false, true] {
             assert_eq!(run(true, copper), run(false, copper), "copper {copper}");
         }

@@ -34,14 +34,14 @@ use crate::state::{CellState, MAX_MATERIALS, MaterialFields, NodeState, SPECIFIC
 /// Width of the per-node diagnostic records and of the reduction partials.
 pub(crate) const DIAG: usize = 10;
 
-/// Per-cell force ingredients of the Lagrangian phase: effective stress and hourglass resistances.
+/// Per-cell force ingredients of the Lagrangian phase: the forces of the cell on its
+/// corners and its impedances.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct CellForce {
-    /// Volume-fraction-weighted Cauchy stress including bulk viscosity times the face
-    /// areas, `σ_ij A_j` with `A_j` the area of the cell's faces normal to axis j (N).
-    pub traction: [[f64; 3]; 3],
-    /// Hourglass resistance `C h_α^i` per mode α and component i (N).
-    pub hourglass: [[f64; 3]; 4],
+    /// Force on corner `a` by component, `corner[i][a]` (N): a quarter of the
+    /// volume-fraction-weighted Cauchy stress (with bulk viscosity) times the areas of the
+    /// faces through the corner, and the hourglass resistance.
+    pub corner: [[f64; 8]; 3],
     /// Mixture impedances `Σ φ ρ c_p`, `Σ φ ρ c_s` (Pa·s/m).
     pub impedance: [f64; 2],
 }
@@ -226,9 +226,10 @@ pub struct EulerSolver {
     pub(crate) last_stable: StableStep,
     /// Rows the current step leaves alone (see [`crate::quiet`]).
     pub(crate) quiet: Quiet,
-    /// Let the cell sweeps use the four-lane kernels of [`crate::pure_rows`] and the
-    /// momentum sweeps theirs (off: the scalar kernels everywhere, for tests).
-    pub(crate) four_lanes: bool,
+    /// Let the cell sweeps use the eight-lane kernels of [`crate::pure_rows`] and the
+    /// momentum sweeps their four-lane kernels (off: the scalar kernels everywhere, for
+    /// tests).
+    pub(crate) vector_kernels: bool,
 }
 
 impl EulerSolver {
@@ -346,7 +347,7 @@ impl EulerSolver {
             pending: None,
             last_stable: StableStep::NONE,
             quiet,
-            four_lanes: true,
+            vector_kernels: true,
         })
     }
 
