@@ -51,7 +51,7 @@ use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
 use crate::par::{CHUNK, Shared, ordered_sum};
-use crate::solver::{CellForce, DIAG, EulerSolver, StableStep, norm};
+use crate::solver::{CellForce, DIAG, EulerSolver, StableStep};
 use crate::state::MAX_MATERIALS;
 
 /// The corner signs by axis, `SIGNS[j][a] = s_a^j = 2 b_j − 1` of corner
@@ -85,12 +85,6 @@ const GAMMA: [[f64; 8]; 4] = {
     }
     out
 };
-
-/// Corner signs `s_a` of corner `a` (see [`SIGNS`]).
-#[inline]
-pub(crate) fn corner_signs(a: usize) -> [f64; 3] {
-    [SIGNS[0][a], SIGNS[1][a], SIGNS[2][a]]
-}
 
 /// Hourglass base vectors of a box at corner `a` (see [`GAMMA`]).
 #[inline]
@@ -201,7 +195,7 @@ impl<'a> NodeRows<'a> {
     }
 
     /// Velocities of the corners of cell `i` of the row by component, `v[d][a]` with the
-    /// corners `a` in the order of [`corner_signs`]: the loops over the corners vectorise.
+    /// corners `a` in the order of [`SIGNS`]: the loops over the corners vectorise.
     #[inline]
     fn corners(&self, i: usize) -> [[f64; 8]; 3] {
         std::array::from_fn(|d| std::array::from_fn(|a| self.0[a >> 1][i + (a & 1)][d]))
@@ -394,43 +388,44 @@ struct StressKernel<'a> {
     touched: Shared<'a, bool>,
 }
 
-/// Velocity gradient `L_ij = Σ_a v_a^i s_a^j / (4 h_j)` of a cell with corner velocities
-/// `v[i][a]` and widths `h`. The quotient is taken before the sign, `(v / 4h) s`, the
-/// same number as `v s / 4h` since `s = ±1`.
+/// Velocity gradient `L_ij = (Σ_a v_a^i s_a^j) / (4 h_j)` of a cell with corner velocities
+/// `v[i][a]` and widths `h`, the sum times the inverse width.
 #[inline]
 fn velocity_gradient(v: &[[f64; 8]; 3], h: [f64; 3]) -> [[f64; 3]; 3] {
+    let inv = h.map(|x| 1.0 / (4.0 * x));
     let mut l = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
-            l[i][j] = gradient_entry(&v[i], 4.0 * h[j], j);
+            l[i][j] = gradient_entry(&v[i], j) * inv[j];
         }
     }
     l
 }
 
-/// One entry `Σ_a (v_a / d) s_a^j` of the velocity gradient, summed over the corners in order.
+/// The sum `Σ_a v_a s_a^j` of one entry of the velocity gradient, over the corners in order.
 #[inline(always)]
-fn gradient_entry(v: &[f64; 8], d: f64, j: usize) -> f64 {
-    let q: [f64; 8] = std::array::from_fn(|a| v[a] / d);
+fn gradient_entry(v: &[f64; 8], j: usize) -> f64 {
     let mut l = 0.0;
-    for (a, qa) in q.iter().enumerate() {
-        l += qa * corner_signs(a)[j];
+    for (a, va) in v.iter().enumerate() {
+        l += va * SIGNS[j][a];
     }
     l
 }
 
-/// The divergence `L_00 + L_11 + L_22` alone, summed as in [`velocity_gradient`].
+/// The divergence `L_00 + L_11 + L_22` alone, formed as in [`velocity_gradient`].
 #[inline]
 fn velocity_divergence(v: &[[f64; 8]; 3], h: [f64; 3]) -> f64 {
-    let l: [f64; 3] = std::array::from_fn(|i| gradient_entry(&v[i], 4.0 * h[i], i));
+    let l: [f64; 3] = std::array::from_fn(|i| gradient_entry(&v[i], i) * (1.0 / (4.0 * h[i])));
     l[0] + l[1] + l[2]
 }
 
-/// Largest corner speed `max_a |v_a|` of a cell with corner velocities `v[i][a]`.
+/// Largest corner speed `max_a |v_a|` of a cell with corner velocities `v[i][a]`: the root
+/// of the largest square, the same number as the largest root.
 #[inline]
 fn max_speed(v: &[[f64; 8]; 3]) -> f64 {
-    let speed: [f64; 8] = std::array::from_fn(|a| norm([v[0][a], v[1][a], v[2][a]]));
-    speed.iter().fold(0.0, |x, &s| x.max(s))
+    let sq: [f64; 8] =
+        std::array::from_fn(|a| v[0][a] * v[0][a] + v[1][a] * v[1][a] + v[2][a] * v[2][a]);
+    sq.iter().fold(0.0, |x: f64, &s| x.max(s)).sqrt()
 }
 
 impl StressKernel<'_> {
