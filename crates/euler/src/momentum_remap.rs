@@ -10,23 +10,10 @@
 
 use rayon::prelude::*;
 
-use wide::f64x4;
+use wide::f64x8;
 
 use crate::par::{Shared, chunked_sum};
-/// Four consecutive entries of `s` from `i`.
-#[inline(always)]
-fn ld(s: &[f64], i: usize) -> f64x4 {
-    let a: [f64; 4] = s[i..i + 4].try_into().unwrap();
-    f64x4::from_array(a)
-}
-
-/// Van Leer's slope on four lanes.
-#[inline(always)]
-fn van_leer(dl: f64x4, dr: f64x4) -> f64x4 {
-    let p = dl * dr;
-    let s = (p * 2.0) / (dl + dr);
-    p.simd_gt(0.0).select(s, f64x4::ZERO)
-}
+use crate::pure_rows::{LANES, ld, van_leer};
 use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
@@ -261,11 +248,11 @@ impl EulerSolver {
                     line.g_hi = g_next;
                     line.w_prev = w_next;
                 };
-                // The new velocities (by component) and masses of nodes `n .. n + 4`, none
+                // The new velocities (by component) and masses of nodes `n .. n + LANES`, none
                 // of them an end node or emptied, so without diagnostics.
-                let store_four = |n: usize, v: &[[f64; 4]; 3], mass: &[f64; 4]| {
-                    for b in 0..4 {
-                        // SAFETY: the four nodes lie on this task's lines only.
+                let store_lanes = |n: usize, v: &[[f64; LANES]; 3], mass: &[f64; LANES]| {
+                    for b in 0..LANES {
+                        // SAFETY: the nodes lie on this task's lines only.
                         unsafe {
                             next_v.write(n + b, [v[0][b], v[1][b], v[2][b]]);
                             mass_new.write(n + b, mass[b]);
@@ -273,13 +260,13 @@ impl EulerSolver {
                         }
                     }
                 };
-                // The four-lane kernel: node `l` of four interior lines side by side, along
+                // The eight-lane kernel: node `l` of eight interior lines side by side, along
                 // y or z away from the line ends; false (nothing written) where a lane needs
-                // the scalar kernel, which then takes the four.
+                // the scalar kernel, which then takes the eight.
                 let interior_sheet = d > 0 && lanes.is_some() && t >= 1 && t + 1 < nn[3 - d];
                 let fast_l = |l: usize| interior_sheet && l >= 2 && l + 2 <= nd;
-                let fast_x = |x: usize| x >= 1 && x + 4 < width;
-                let four = |group: &mut [NodeLine], l: usize| -> bool {
+                let fast_x = |x: usize| x >= 1 && x + LANES < width;
+                let lanes_step = |group: &mut [NodeLine], l: usize| -> bool {
                     let lanes = lanes.as_ref().unwrap();
                     let first = &group[0];
                     let nb = geo.node(first.start);
@@ -287,22 +274,19 @@ impl EulerSolver {
                     let mut nijk = first.start;
                     nijk[d] = l;
                     let c8 = geo.cell([nijk[0] - 1, nijk[1] - 1, nijk[2] - 1]);
-                    let g_lo = f64x4::from_array(std::array::from_fn(|b| group[b].g_lo));
-                    let g_hi = f64x4::from_array(std::array::from_fn(|b| group[b].g_hi));
+                    let g_lo = f64x8::from_array(std::array::from_fn(|b| group[b].g_lo));
+                    let g_hi = f64x8::from_array(std::array::from_fn(|b| group[b].g_hi));
                     let n = nb + l * sn;
                     let Some(mass) = lanes.mass(n, c8, g_lo, g_hi) else {
                         return false;
                     };
-                    let w_lo = match (
-                        group[0].w_prev,
-                        group[1].w_prev,
-                        group[2].w_prev,
-                        group[3].w_prev,
-                    ) {
-                        (Some(a), Some(b), Some(c), Some(e)) => {
-                            std::array::from_fn(|i| f64x4::from_array([a[i], b[i], c[i], e[i]]))
-                        }
-                        _ => lanes.upwind(nb, l - 1, g_lo),
+                    // The upwind velocities of the face below, if every line has one.
+                    let w_lo = if group.iter().all(|g| g.w_prev.is_some()) {
+                        let w: [[f64; 3]; LANES] =
+                            std::array::from_fn(|b| group[b].w_prev.unwrap_or_default());
+                        std::array::from_fn(|i| f64x8::from_array(std::array::from_fn(|b| w[b][i])))
+                    } else {
+                        lanes.upwind(nb, l - 1, g_lo)
                     };
                     let out = lanes.nodes(nb, l, &rows, mass, (g_lo, g_hi), &w_lo);
                     let (v, g_next, w_hi) = (
@@ -310,7 +294,7 @@ impl EulerSolver {
                         out.g_next.to_array(),
                         out.w_hi.map(|c| c.to_array()),
                     );
-                    store_four(n, &v, &mass.to_array());
+                    store_lanes(n, &v, &mass.to_array());
                     let g_hi = g_hi.to_array();
                     for (b, line) in group.iter_mut().enumerate() {
                         line.g_lo = g_hi[b];
@@ -321,7 +305,7 @@ impl EulerSolver {
                 };
                 // Whether the step skips the nodes at position `l` along the sweep.
                 let skipped = |l: usize| Quiet::in_sweep(&quiet.node, nn[1], d, t, l);
-                // An interior x-line: groups of four nodes from node 2 on, while a group
+                // An interior x-line: groups of eight nodes from node 2 on, while a group
                 // ends by node n − 2; the other nodes one at a time.
                 if d == 0 && !skipped(0) && ta >= 1 && ta + 1 < nn[1] && tb >= 1 && tb + 1 < nn[2] {
                     if let Some(lanes) = &lanes {
@@ -331,25 +315,25 @@ impl EulerSolver {
                         let c8 = geo.cell([0, ta - 1, tb - 1]);
                         let mut l = 0;
                         while l <= nd {
-                            if l < 2 || l + 5 > nd {
+                            if l < 2 || l + LANES + 1 > nd {
                                 node_step(line, l);
                                 l += 1;
                                 continue;
                             }
                             match lanes.along_x(nb, l, &rows, c8 + l - 1) {
                                 Some(out) => {
-                                    store_four(nb + l, &out.v, &out.mass);
+                                    store_lanes(nb + l, &out.v, &out.mass);
                                     line.g_lo = out.g_last;
-                                    line.g_hi = edge_flux(&rows, l as isize + 4);
+                                    line.g_hi = edge_flux(&rows, (l + LANES) as isize);
                                     line.w_prev = Some(out.w_last);
                                 }
                                 None => {
-                                    for b in 0..4 {
+                                    for b in 0..LANES {
                                         node_step(line, l + b);
                                     }
                                 }
                             }
-                            l += 4;
+                            l += LANES;
                         }
                         return;
                     }
@@ -373,13 +357,13 @@ impl EulerSolver {
                     let mut x = 0;
                     while x < width {
                         if fast_l(l) && fast_x(x) {
-                            let group = &mut lines[x..x + 4];
-                            if !four(group, l) {
+                            let group = &mut lines[x..x + LANES];
+                            if !lanes_step(group, l) {
                                 for line in group.iter_mut() {
                                     node_step(line, l);
                                 }
                             }
-                            x += 4;
+                            x += LANES;
                         } else {
                             node_step(&mut lines[x], l);
                             x += 1;
@@ -402,12 +386,12 @@ impl EulerSolver {
     }
 }
 
-/// What the four-lane momentum kernel reads. In a sweep along y or z lane `x` is the node
+/// What the eight-lane momentum kernel reads. In a sweep along y or z lane `x` is the node
 /// line at `x` of a sheet, its nodes `n0 + x + l s` along the sweep; along x lane `b` is
 /// node `l + b` of one line, and the faces of the lanes are `e + b`.
 struct MomentumLanes<'a> {
-    /// Whether the lanes lie along the sweep (x: four successive nodes of one line, whose
-    /// widths differ) rather than across it (y, z: one node of four lines side by side).
+    /// Whether the lanes lie along the sweep (x: eight successive nodes of one line, whose
+    /// widths differ) rather than across it (y, z: one node of eight lines side by side).
     along: bool,
     vel: &'a [[f64; 3]],
     m_old: &'a [f64],
@@ -425,29 +409,29 @@ struct MomentumLanes<'a> {
     sz: usize,
 }
 
-/// The nodes of four lines at once.
-struct FourNodes {
+/// The nodes of [`LANES`] lines at once.
+struct LaneNodes {
     /// Velocities (by component).
-    v: [f64x4; 3],
+    v: [f64x8; 3],
     /// The nodal mass flux through the face above, the upwind velocity there.
-    g_next: f64x4,
-    w_hi: [f64x4; 3],
+    g_next: f64x8,
+    w_hi: [f64x8; 3],
 }
 
 impl MomentumLanes<'_> {
-    /// Component `i` of the velocities of nodes `n .. n + 4`.
+    /// Component `i` of the velocities of nodes `n .. n + LANES`.
     #[inline(always)]
-    fn vel(&self, n: usize, i: usize) -> f64x4 {
-        let v = &self.vel[n..n + 4];
-        f64x4::from_array([v[0][i], v[1][i], v[2][i], v[3][i]])
+    fn vel(&self, n: usize, i: usize) -> f64x8 {
+        let v = &self.vel[n..n + LANES];
+        f64x8::from_array(std::array::from_fn(|b| v[b][i]))
     }
 
     /// Nodal mass flux `Σ_rows (F_lo + F_hi) / 8` through control-volume face `e` of the
     /// lines whose four cell rows start at `rows` (lane `x` at `rows[r] + x`), in the order
     /// of `edge_flux`.
     #[inline(always)]
-    fn edge_flux(&self, rows: &[usize; 4], e: usize) -> f64x4 {
-        let mut g = f64x4::ZERO;
+    fn edge_flux(&self, rows: &[usize; 4], e: usize) -> f64x8 {
+        let mut g = f64x8::ZERO;
         for &r in rows {
             let k = r + e * self.cs;
             g += (ld(self.flo, k) + ld(self.fhi, k)) * 0.125;
@@ -456,10 +440,10 @@ impl MomentumLanes<'_> {
     }
 
     /// The upwind velocity of the mass `g` crossing face `e` (1 ≤ e ≤ n_d − 2; along x
-    /// faces `e .. e + 4` with e + 5 ≤ n_d) of lines starting at node `nb`, as `upwind`
-    /// computes it.
+    /// faces `e .. e + LANES` with e + LANES + 1 ≤ n_d) of lines starting at node `nb`, as
+    /// `upwind` computes it.
     #[inline(always)]
-    fn upwind(&self, nb: usize, e: usize, g: f64x4) -> [f64x4; 3] {
+    fn upwind(&self, nb: usize, e: usize, g: f64x8) -> [f64x8; 3] {
         let up = g.simd_gt(0.0);
         let sn = self.sn;
         // The donor node is e (g > 0) or e + 1; its neighbours along the line.
@@ -469,15 +453,15 @@ impl MomentumLanes<'_> {
             if self.along {
                 up.select(ld(f, k), ld(f, k + 1))
             } else {
-                up.select(f64x4::splat(f[k]), f64x4::splat(f[k + 1]))
+                up.select(f64x8::splat(f[k]), f64x8::splat(f[k + 1]))
             }
         };
         let m = pick(self.m_old, e);
         let r = m
             .simd_gt(0.0)
-            .select((g.abs() / m).min(f64x4::ONE), f64x4::ONE);
-        let dir = up.select(f64x4::ONE, -f64x4::ONE);
-        let off = (((f64x4::ONE - r) * 0.5) * scalar(self.hn, e)) * dir;
+            .select((g.abs() / m).min(f64x8::ONE), f64x8::ONE);
+        let dir = up.select(f64x8::ONE, -f64x8::ONE);
+        let off = (((f64x8::ONE - r) * 0.5) * scalar(self.hn, e)) * dir;
         let left = pick(self.m_old, e - 1).simd_ge(pick(self.cutoff, e - 1));
         let right = pick(self.m_old, e + 1).simd_ge(pick(self.cutoff, e + 1));
         let both = left & right;
@@ -492,21 +476,21 @@ impl MomentumLanes<'_> {
             let (ql, c, qr) = (pv(e - 1), pv(e), pv(e + 1));
             let s = both.select(
                 van_leer((c - ql) / (xc - xl), (qr - c) / (xr - xc)),
-                f64x4::ZERO,
+                f64x8::ZERO,
             );
             moving.select(c + s * off, c)
         })
     }
 
-    /// The new masses of nodes `n .. n + 4` from the eight cells around each (the first
+    /// The new masses of nodes `n .. n + LANES` from the eight cells around each (the first
     /// line's from cell `c8` on), as `gather_node_mass_at` sums them; `None` where a lane
     /// needs the scalar kernel: a node below the cut-off mass, or one through which
     /// nothing crosses (mass fluxes `g_lo`, `g_hi` below and above it both zero).
     #[inline(always)]
-    fn mass(&self, n: usize, c8: usize, g_lo: f64x4, g_hi: f64x4) -> Option<f64x4> {
+    fn mass(&self, n: usize, c8: usize, g_lo: f64x8, g_hi: f64x8) -> Option<f64x8> {
         let m = self.cell_mass;
         let (sy, sz) = (self.sy, self.sz);
-        let sum = f64x4::ZERO
+        let sum = f64x8::ZERO
             + ld(m, c8)
             + ld(m, c8 + 1)
             + ld(m, c8 + sy)
@@ -521,37 +505,37 @@ impl MomentumLanes<'_> {
         (!(below | still).any()).then_some(mass)
     }
 
-    /// Node `l` (2 ≤ l ≤ n_d − 2) of four interior lines starting at node `nb`, cell rows
-    /// `rows`, new masses `mass` (from [`Self::mass`]), with the mass fluxes `g_lo`, `g_hi`
-    /// and the upwind velocity `w_lo` of the face below.
+    /// Node `l` (2 ≤ l ≤ n_d − 2) of [`LANES`] interior lines starting at node `nb`, cell
+    /// rows `rows`, new masses `mass` (from [`Self::mass`]), with the mass fluxes `g_lo`,
+    /// `g_hi` and the upwind velocity `w_lo` of the face below.
     #[inline(always)]
     fn nodes(
         &self,
         nb: usize,
         l: usize,
         rows: &[usize; 4],
-        mass: f64x4,
-        (g_lo, g_hi): (f64x4, f64x4),
-        w_lo: &[f64x4; 3],
-    ) -> FourNodes {
+        mass: f64x8,
+        (g_lo, g_hi): (f64x8, f64x8),
+        w_lo: &[f64x8; 3],
+    ) -> LaneNodes {
         let n = nb + l * self.sn;
         let g_next = self.edge_flux(rows, l + 1);
         let w_hi = self.upwind(nb, l, g_hi);
         let v = self.velocities(n, mass, (g_lo, g_hi), (w_lo, &w_hi));
-        FourNodes { v, g_next, w_hi }
+        LaneNodes { v, g_next, w_hi }
     }
 
-    /// New velocities of nodes `n .. n + 4` (by component): the old momentum plus what the
+    /// New velocities of nodes `n .. n + LANES` (by component): the old momentum plus what the
     /// masses `g_lo`, `g_hi` bring and take at the upwind velocities `w_lo`, `w_hi`, over
     /// the new masses `mass`.
     #[inline(always)]
     fn velocities(
         &self,
         n: usize,
-        mass: f64x4,
-        (g_lo, g_hi): (f64x4, f64x4),
-        (w_lo, w_hi): (&[f64x4; 3], &[f64x4; 3]),
-    ) -> [f64x4; 3] {
+        mass: f64x8,
+        (g_lo, g_hi): (f64x8, f64x8),
+        (w_lo, w_hi): (&[f64x8; 3], &[f64x8; 3]),
+    ) -> [f64x8; 3] {
         let m0 = ld(self.m_old, n);
         std::array::from_fn(|i| {
             let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
@@ -559,10 +543,11 @@ impl MomentumLanes<'_> {
         })
     }
 
-    /// Nodes `l .. l + 4` (2 ≤ l, l + 5 ≤ n_x) of the interior x-line starting at node
-    /// `nb`, cell rows `rows`, whose first cell of the eight around node `l` is `c8`; `None`
-    /// where a node needs the scalar kernel (see [`Self::mass`]). Returns the new
-    /// velocities and masses, and the mass flux and upwind velocity of face `l + 3`.
+    /// Nodes `l .. l + LANES` (2 ≤ l, l + LANES + 1 ≤ n_x) of the interior x-line starting
+    /// at node `nb`, cell rows `rows`, whose first cell of the eight around node `l` is
+    /// `c8`; `None` where a node needs the scalar kernel (see [`Self::mass`]). Returns the
+    /// new velocities and masses, and the mass flux and upwind velocity of face
+    /// `l + LANES − 1`.
     #[inline(always)]
     fn along_x(&self, nb: usize, l: usize, rows: &[usize; 4], c8: usize) -> Option<AlongX> {
         debug_assert!(self.along && self.sn == 1 && self.cs == 1);
@@ -578,17 +563,17 @@ impl MomentumLanes<'_> {
         Some(AlongX {
             v,
             mass: mass.to_array(),
-            g_last: g_hi.to_array()[3],
-            w_last: [w_hi[0][3], w_hi[1][3], w_hi[2][3]],
+            g_last: g_hi.to_array()[LANES - 1],
+            w_last: [w_hi[0][LANES - 1], w_hi[1][LANES - 1], w_hi[2][LANES - 1]],
         })
     }
 }
 
-/// Four successive nodes of an x-line (see [`MomentumLanes::along_x`]).
+/// [`LANES`] successive nodes of an x-line (see [`MomentumLanes::along_x`]).
 struct AlongX {
     /// Velocities (by component) and masses.
-    v: [[f64; 4]; 3],
-    mass: [f64; 4],
+    v: [[f64; LANES]; 3],
+    mass: [f64; LANES],
     /// The mass flux and upwind velocity of the face above the last node.
     g_last: f64,
     w_last: [f64; 3],
