@@ -23,7 +23,7 @@
 //! x in memory order, holding the face records of the current and the next row of faces.
 //! Every face is computed once, while the donor's neighbours are still in cache, and the
 //! end faces are kept for the outflow ledger. The records are stored by field, so the
-//! eight-lane kernels of [`crate::pure_rows`] take eight faces or cells of one material at
+//! vector kernels of [`crate::pure_rows`] take several faces or cells of one material at
 //! a time; the scalar kernels take the rest. The kernels are monomorphised over the number
 //! of materials. A cell through which nothing flows is copied to the next buffer, once per
 //! step: the next sweep finds it in both buffers.
@@ -91,7 +91,7 @@ pub(crate) struct SweepView<'a> {
 }
 
 impl SweepView<'_> {
-    /// The fields of the one material, for the eight-lane kernels.
+    /// The fields of the one material, for the vector kernels.
     fn pure_input(&self) -> PureInput<'_> {
         PureInput {
             vol: self.vol[0],
@@ -373,7 +373,7 @@ struct SweepOut<'a> {
 }
 
 impl<'a> SweepOut<'a> {
-    /// Where the eight-lane kernels write, for one material.
+    /// Where the vector kernels write, for one material.
     fn pure_output(&self) -> PureOutput<'a> {
         PureOutput {
             vol: self.nvol[0].unwrap(),
@@ -482,7 +482,7 @@ const RECORD_MAX: usize = 3 + MAX_MATERIALS * (2 + SPECIFIC);
 /// gives each task a sheet of lines (see [`sheets`]), and it marches along the sweep axis
 /// holding the records of the current and the next row of faces, so every face is
 /// computed once and its donor's neighbours are still in cache. The records are stored by
-/// field (field `f` of face `x` of a row at `f · width + x`), so the eight-lane kernels of
+/// field (field `f` of face `x` of a row at `f · width + x`), so the vector kernels of
 /// [`crate::pure_rows`] read and write them in memory order; they take the faces and cells
 /// of one material away from the grid ends, the scalar kernels the rest. The rows of cells
 /// the step skips (`skip`, per x-row) are not updated, and a face between two of them is
@@ -547,7 +547,7 @@ fn march<const NM: usize>(
                     if skip[j + n[1] * k] {
                         continue;
                     }
-                    // Faces 2 ..= n − 2 eight at a time, lane x at face 2 + x.
+                    // Faces 2 ..= n − 2 `LANES` at a time, lane x at face 2 + x.
                     let fast = groups(n[0].saturating_sub(3));
                     let mut l = 1;
                     if let Some(inp) = &pure {
@@ -587,7 +587,7 @@ fn march<const NM: usize>(
                         face(ijk(l), rec, rw, l);
                         l += 1;
                     }
-                    // Cells 1 ..= n − 2 eight at a time where something crosses.
+                    // Cells 1 ..= n − 2 `LANES` at a time where something crosses.
                     let lo = Records {
                         rec,
                         stride: rw,
@@ -634,7 +634,7 @@ fn march<const NM: usize>(
             let (mut lo, mut hi) = buf.split_at_mut(width * plen);
             let ijk =
                 |x: usize, l: usize| -> [usize; 3] { if d == 1 { [x, l, t] } else { [x, t, l] } };
-            // The faces of row `l`: eight at a time away from the grid ends.
+            // The faces of row `l`: `LANES` at a time away from the grid ends.
             let face_row = |l: usize, rec: &mut [f64]| {
                 let mut x = 0;
                 if let Some(inp) = pure.as_ref().filter(|_| l >= 2 && l + 2 <= n[d]) {

@@ -10,10 +10,8 @@
 
 use rayon::prelude::*;
 
-use wide::f64x8;
-
 use crate::par::{Shared, chunked_sum};
-use crate::pure_rows::{LANES, ld, van_leer};
+use crate::pure_rows::{LANES, Lanes, ld, van_leer};
 use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
 use crate::van_leer::limited_slope;
@@ -260,9 +258,9 @@ impl EulerSolver {
                         }
                     }
                 };
-                // The eight-lane kernel: node `l` of eight interior lines side by side, along
+                // The vector kernel: node `l` of `LANES` interior lines side by side, along
                 // y or z away from the line ends; false (nothing written) where a lane needs
-                // the scalar kernel, which then takes the eight.
+                // the scalar kernel, which then takes them all.
                 let interior_sheet = d > 0 && lanes.is_some() && t >= 1 && t + 1 < nn[3 - d];
                 let fast_l = |l: usize| interior_sheet && l >= 2 && l + 2 <= nd;
                 let fast_x = |x: usize| x >= 1 && x + LANES < width;
@@ -274,8 +272,8 @@ impl EulerSolver {
                     let mut nijk = first.start;
                     nijk[d] = l;
                     let c8 = geo.cell([nijk[0] - 1, nijk[1] - 1, nijk[2] - 1]);
-                    let g_lo = f64x8::from_array(std::array::from_fn(|b| group[b].g_lo));
-                    let g_hi = f64x8::from_array(std::array::from_fn(|b| group[b].g_hi));
+                    let g_lo = Lanes::from_array(std::array::from_fn(|b| group[b].g_lo));
+                    let g_hi = Lanes::from_array(std::array::from_fn(|b| group[b].g_hi));
                     let n = nb + l * sn;
                     let Some(mass) = lanes.mass(n, c8, g_lo, g_hi) else {
                         return false;
@@ -284,7 +282,7 @@ impl EulerSolver {
                     let w_lo = if group.iter().all(|g| g.w_prev.is_some()) {
                         let w: [[f64; 3]; LANES] =
                             std::array::from_fn(|b| group[b].w_prev.unwrap_or_default());
-                        std::array::from_fn(|i| f64x8::from_array(std::array::from_fn(|b| w[b][i])))
+                        std::array::from_fn(|i| Lanes::from_array(std::array::from_fn(|b| w[b][i])))
                     } else {
                         lanes.upwind(nb, l - 1, g_lo)
                     };
@@ -305,7 +303,7 @@ impl EulerSolver {
                 };
                 // Whether the step skips the nodes at position `l` along the sweep.
                 let skipped = |l: usize| Quiet::in_sweep(&quiet.node, nn[1], d, t, l);
-                // An interior x-line: groups of eight nodes from node 2 on, while a group
+                // An interior x-line: groups of `LANES` nodes from node 2 on, while a group
                 // ends by node n − 2; the other nodes one at a time.
                 if d == 0 && !skipped(0) && ta >= 1 && ta + 1 < nn[1] && tb >= 1 && tb + 1 < nn[2] {
                     if let Some(lanes) = &lanes {
@@ -386,12 +384,12 @@ impl EulerSolver {
     }
 }
 
-/// What the eight-lane momentum kernel reads. In a sweep along y or z lane `x` is the node
+/// What the vector momentum kernel reads. In a sweep along y or z lane `x` is the node
 /// line at `x` of a sheet, its nodes `n0 + x + l s` along the sweep; along x lane `b` is
 /// node `l + b` of one line, and the faces of the lanes are `e + b`.
 struct MomentumLanes<'a> {
-    /// Whether the lanes lie along the sweep (x: eight successive nodes of one line, whose
-    /// widths differ) rather than across it (y, z: one node of eight lines side by side).
+    /// Whether the lanes lie along the sweep (x: successive nodes of one line, whose
+    /// widths differ) rather than across it (y, z: one node of lines side by side).
     along: bool,
     vel: &'a [[f64; 3]],
     m_old: &'a [f64],
@@ -412,26 +410,26 @@ struct MomentumLanes<'a> {
 /// The nodes of [`LANES`] lines at once.
 struct LaneNodes {
     /// Velocities (by component).
-    v: [f64x8; 3],
+    v: [Lanes; 3],
     /// The nodal mass flux through the face above, the upwind velocity there.
-    g_next: f64x8,
-    w_hi: [f64x8; 3],
+    g_next: Lanes,
+    w_hi: [Lanes; 3],
 }
 
 impl MomentumLanes<'_> {
     /// Component `i` of the velocities of nodes `n .. n + LANES`.
     #[inline(always)]
-    fn vel(&self, n: usize, i: usize) -> f64x8 {
+    fn vel(&self, n: usize, i: usize) -> Lanes {
         let v = &self.vel[n..n + LANES];
-        f64x8::from_array(std::array::from_fn(|b| v[b][i]))
+        Lanes::from_array(std::array::from_fn(|b| v[b][i]))
     }
 
     /// Nodal mass flux `Σ_rows (F_lo + F_hi) / 8` through control-volume face `e` of the
     /// lines whose four cell rows start at `rows` (lane `x` at `rows[r] + x`), in the order
     /// of `edge_flux`.
     #[inline(always)]
-    fn edge_flux(&self, rows: &[usize; 4], e: usize) -> f64x8 {
-        let mut g = f64x8::ZERO;
+    fn edge_flux(&self, rows: &[usize; 4], e: usize) -> Lanes {
+        let mut g = Lanes::ZERO;
         for &r in rows {
             let k = r + e * self.cs;
             g += (ld(self.flo, k) + ld(self.fhi, k)) * 0.125;
@@ -443,7 +441,7 @@ impl MomentumLanes<'_> {
     /// faces `e .. e + LANES` with e + LANES + 1 ≤ n_d) of lines starting at node `nb`, as
     /// `upwind` computes it.
     #[inline(always)]
-    fn upwind(&self, nb: usize, e: usize, g: f64x8) -> [f64x8; 3] {
+    fn upwind(&self, nb: usize, e: usize, g: Lanes) -> [Lanes; 3] {
         let up = g.simd_gt(0.0);
         let sn = self.sn;
         // The donor node is e (g > 0) or e + 1; its neighbours along the line.
@@ -453,15 +451,15 @@ impl MomentumLanes<'_> {
             if self.along {
                 up.select(ld(f, k), ld(f, k + 1))
             } else {
-                up.select(f64x8::splat(f[k]), f64x8::splat(f[k + 1]))
+                up.select(Lanes::splat(f[k]), Lanes::splat(f[k + 1]))
             }
         };
         let m = pick(self.m_old, e);
         let r = m
             .simd_gt(0.0)
-            .select((g.abs() / m).min(f64x8::ONE), f64x8::ONE);
-        let dir = up.select(f64x8::ONE, -f64x8::ONE);
-        let off = (((f64x8::ONE - r) * 0.5) * scalar(self.hn, e)) * dir;
+            .select((g.abs() / m).min(Lanes::ONE), Lanes::ONE);
+        let dir = up.select(Lanes::ONE, -Lanes::ONE);
+        let off = (((Lanes::ONE - r) * 0.5) * scalar(self.hn, e)) * dir;
         let left = pick(self.m_old, e - 1).simd_ge(pick(self.cutoff, e - 1));
         let right = pick(self.m_old, e + 1).simd_ge(pick(self.cutoff, e + 1));
         let both = left & right;
@@ -476,7 +474,7 @@ impl MomentumLanes<'_> {
             let (ql, c, qr) = (pv(e - 1), pv(e), pv(e + 1));
             let s = both.select(
                 van_leer((c - ql) / (xc - xl), (qr - c) / (xr - xc)),
-                f64x8::ZERO,
+                Lanes::ZERO,
             );
             moving.select(c + s * off, c)
         })
@@ -487,10 +485,10 @@ impl MomentumLanes<'_> {
     /// needs the scalar kernel: a node below the cut-off mass, or one through which
     /// nothing crosses (mass fluxes `g_lo`, `g_hi` below and above it both zero).
     #[inline(always)]
-    fn mass(&self, n: usize, c8: usize, g_lo: f64x8, g_hi: f64x8) -> Option<f64x8> {
+    fn mass(&self, n: usize, c8: usize, g_lo: Lanes, g_hi: Lanes) -> Option<Lanes> {
         let m = self.cell_mass;
         let (sy, sz) = (self.sy, self.sz);
-        let sum = f64x8::ZERO
+        let sum = Lanes::ZERO
             + ld(m, c8)
             + ld(m, c8 + 1)
             + ld(m, c8 + sy)
@@ -514,9 +512,9 @@ impl MomentumLanes<'_> {
         nb: usize,
         l: usize,
         rows: &[usize; 4],
-        mass: f64x8,
-        (g_lo, g_hi): (f64x8, f64x8),
-        w_lo: &[f64x8; 3],
+        mass: Lanes,
+        (g_lo, g_hi): (Lanes, Lanes),
+        w_lo: &[Lanes; 3],
     ) -> LaneNodes {
         let n = nb + l * self.sn;
         let g_next = self.edge_flux(rows, l + 1);
@@ -532,10 +530,10 @@ impl MomentumLanes<'_> {
     fn velocities(
         &self,
         n: usize,
-        mass: f64x8,
-        (g_lo, g_hi): (f64x8, f64x8),
-        (w_lo, w_hi): (&[f64x8; 3], &[f64x8; 3]),
-    ) -> [f64x8; 3] {
+        mass: Lanes,
+        (g_lo, g_hi): (Lanes, Lanes),
+        (w_lo, w_hi): (&[Lanes; 3], &[Lanes; 3]),
+    ) -> [Lanes; 3] {
         let m0 = ld(self.m_old, n);
         std::array::from_fn(|i| {
             let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];

@@ -1,8 +1,8 @@
-//! Eight-lane kernels of a cell sweep ([`crate::cell_remap`]) for rows of one material.
+//! Vector kernels of a cell sweep ([`crate::cell_remap`]) for rows of one material.
 //!
 //! In a grid of one material (the paper's polymer beside void) most faces of a sweep have
 //! a donor filled with the material (no Youngs plane) and both neighbours holding it.
-//! These kernels compute eight such faces, or update eight cells, at a time with `f64x8`,
+//! These kernels compute [`LANES`] such faces, or update as many cells, at a time,
 //! along a row in memory order: the faces of an x-row in a sweep along x, a row of faces
 //! normal to the sweep otherwise. Each lane does the operations of the scalar kernels
 //! ([`crate::cell_remap::SweepView::face_flux`], the sweep update) in the same order, with
@@ -10,34 +10,37 @@
 //! selects do not cover (a mixed or empty donor, a cell through which nothing crosses)
 //! is left to the scalar kernel.
 
-use wide::f64x8;
-
 use crate::cell_remap::packed;
 use crate::par::Shared;
 use crate::state::SPECIFIC;
 
+/// The vector of the kernels (cell and momentum sweeps). Four lanes measured as fast as
+/// eight (`f64x8`, the same bits) on a 2-core AVX-512 machine, and leave fewer faces of a
+/// row to the scalar kernel.
+pub(crate) type Lanes = wide::f64x4;
+
 /// Lanes per vector.
-pub(crate) const LANES: usize = 8;
+pub(crate) const LANES: usize = std::mem::size_of::<Lanes>() / std::mem::size_of::<f64>();
 
 /// [`LANES`] consecutive entries of `s` from `i`.
 #[inline(always)]
-pub(crate) fn ld(s: &[f64], i: usize) -> f64x8 {
+pub(crate) fn ld(s: &[f64], i: usize) -> Lanes {
     let a: [f64; LANES] = s[i..i + LANES].try_into().unwrap();
-    f64x8::from_array(a)
+    Lanes::from_array(a)
 }
 
 /// Store the lanes into `s` from `i`.
 #[inline(always)]
-fn st(s: &mut [f64], i: usize, v: f64x8) {
+fn st(s: &mut [f64], i: usize, v: Lanes) {
     s[i..i + LANES].copy_from_slice(v.as_array());
 }
 
 /// Van Leer's slope ([`crate::van_leer::van_leer_slope`]) on the lanes.
 #[inline(always)]
-pub(crate) fn van_leer(dl: f64x8, dr: f64x8) -> f64x8 {
+pub(crate) fn van_leer(dl: Lanes, dr: Lanes) -> Lanes {
     let p = dl * dr;
     let s = (p * 2.0) / (dl + dr);
-    p.simd_gt(0.0).select(s, f64x8::ZERO)
+    p.simd_gt(0.0).select(s, Lanes::ZERO)
 }
 
 /// A per-lane quantity of a row: varying along it, or the same for every lane.
@@ -51,10 +54,10 @@ pub(crate) enum Lane<'a> {
 
 impl Lane<'_> {
     #[inline(always)]
-    fn at(self, x: usize) -> f64x8 {
+    fn at(self, x: usize) -> Lanes {
         match self {
             Lane::Row(s) => ld(s, x),
-            Lane::Same(v) => f64x8::splat(v),
+            Lane::Same(v) => Lanes::splat(v),
         }
     }
 }
@@ -115,10 +118,10 @@ pub(crate) fn faces_lanes(
 ) -> u32 {
     let (c, s) = (row.c0 + x, row.s);
     // Mean normal velocity of the four corners, the volume through the face.
-    let corner = |o: usize| -> f64x8 {
+    let corner = |o: usize| -> Lanes {
         let nb = row.n0 + x + o;
         let u = &inp.uvel[nb..nb + LANES];
-        f64x8::from_array(std::array::from_fn(|b| u[b][inp.d]))
+        Lanes::from_array(std::array::from_fn(|b| u[b][inp.d]))
     };
     let u = (((corner(0) + corner(inp.s1)) + corner(inp.s2)) + corner(inp.s1 + inp.s2)) * 0.25;
     let area = row.area_x.at(x) * row.area;
@@ -126,7 +129,7 @@ pub(crate) fn faces_lanes(
     let zero = phi.simd_eq(0.0);
     let up = phi.simd_gt(0.0);
     // The donor is the cell below (`up`) or above; its neighbours along the sweep.
-    let pick = |f: &[f64], below: usize| -> f64x8 { up.select(ld(f, below), ld(f, below + s)) };
+    let pick = |f: &[f64], below: usize| -> Lanes { up.select(ld(f, below), ld(f, below + s)) };
     let (left, donor, right) = (c - s, c, c + s);
     let (vm, mm, void) = (
         pick(inp.vol, donor),
@@ -140,7 +143,7 @@ pub(crate) fn faces_lanes(
     let vg = up.select((b.hx.at(x) * b.p) * b.q, (t.hx.at(x) * t.p) * t.q);
     let inv_l = up.select(b.inv_l.at(x), t.inv_l.at(x));
     let inv_r = up.select(b.inv_r.at(x), t.inv_r.at(x));
-    let dir = up.select(f64x8::ONE, -f64x8::ONE);
+    let dir = up.select(Lanes::ONE, -Lanes::ONE);
     let a = phi.abs();
     let sgn = phi.signum();
     let vtot = void + vm;
@@ -156,7 +159,7 @@ pub(crate) fn faces_lanes(
         .simd_gt(0.0)
         .select(fl + ((fvoid0 - void) * (vm - fl)) / room, fl);
     fl = short.select(scaled, excess_m.select(grown, fl));
-    let fvoid = short.select(f64x8::ZERO, excess_m.select(void, fvoid0));
+    let fvoid = short.select(Lanes::ZERO, excess_m.select(void, fvoid0));
     let ok = vtot.simd_gt(0.0)
         & vm.simd_gt(0.0)
         & mm.simd_gt(0.0)
@@ -168,26 +171,26 @@ pub(crate) fn faces_lanes(
     let rho = mm / vm;
     let slope = nb.select(
         van_leer((rho - ml / vl) * inv_l, (mr / vr - rho) * inv_r),
-        f64x8::ZERO,
+        Lanes::ZERO,
     );
-    let r = (fl / vm).min(f64x8::ONE);
-    let rho_f = (rho + (((slope * (f64x8::ONE - r)) * 0.5) * hd) * dir).max(f64x8::ZERO);
+    let r = (fl / vm).min(Lanes::ONE);
+    let rho_f = (rho + (((slope * (Lanes::ONE - r)) * 0.5) * hd) * dir).max(Lanes::ZERO);
     let mu = (fl * rho_f).min(mm);
-    let off = (((f64x8::ONE - mu / mm) * 0.5) * hd) * dir;
+    let off = (((Lanes::ONE - mu / mm) * 0.5) * hd) * dir;
     let smu = sgn * mu;
-    let put = |rec: &mut [f64], field: usize, v: f64x8| {
-        st(rec, field * stride + at + x, zero.select(f64x8::ZERO, v));
+    let put = |rec: &mut [f64], field: usize, v: Lanes| {
+        st(rec, field * stride + at + x, zero.select(Lanes::ZERO, v));
     };
     put(rec, packed::PHI, phi);
     put(rec, packed::VOID, sgn * fvoid);
-    put(rec, packed::MASS, f64x8::ZERO + smu);
+    put(rec, packed::MASS, Lanes::ZERO + smu);
     let o = packed::mat(0);
     put(rec, o, sgn * fl);
     put(rec, o + 1, smu);
     for k in 0..SPECIFIC {
         let q = inp.q[k];
         let (ql, qc, qr) = (pick(q, left), pick(q, donor), pick(q, right));
-        let sl = nb.select(van_leer((qc - ql) * inv_l, (qr - qc) * inv_r), f64x8::ZERO);
+        let sl = nb.select(van_leer((qc - ql) * inv_l, (qr - qc) * inv_r), Lanes::ZERO);
         put(rec, o + 2 + k, smu * (qc + sl * off));
     }
     !(zero | ok).to_bitmask() & ((1 << LANES) - 1)
@@ -218,7 +221,7 @@ pub(crate) struct Records<'a> {
 
 impl Records<'_> {
     #[inline(always)]
-    fn get(&self, field: usize, x: usize) -> f64x8 {
+    fn get(&self, field: usize, x: usize) -> Lanes {
         ld(self.rec, field * self.stride + self.at + x)
     }
 }
@@ -250,16 +253,16 @@ pub(crate) unsafe fn update_lanes(
 ) {
     let c = c0 + x;
     let o = packed::mat(0);
-    let v_new = ((ld(inp.vol, c) + lo.get(o, x)) - hi.get(o, x)).max(f64x8::ZERO);
+    let v_new = ((ld(inp.vol, c) + lo.get(o, x)) - hi.get(o, x)).max(Lanes::ZERO);
     let m_old = ld(inp.mass, c);
     let (flux_lo, flux_hi) = (lo.get(o + 1, x), hi.get(o + 1, x));
-    let m_new = ((m_old + flux_lo) - flux_hi).max(f64x8::ZERO);
+    let m_new = ((m_old + flux_lo) - flux_hi).max(Lanes::ZERO);
     let moved = flux_lo.simd_ne(0.0) | flux_hi.simd_ne(0.0);
     let take_c = m_old.simd_gt(0.0);
     let take_l = ld(inp.mass, c - s).simd_gt(0.0);
     let take_r = ld(inp.mass, c + s).simd_gt(0.0);
     let update = m_new.simd_gt(0.0) & moved;
-    let inf = f64x8::splat(f64::INFINITY);
+    let inf = Lanes::splat(f64::INFINITY);
     // SAFETY (all writes): the caller's contract.
     unsafe {
         for k in 0..SPECIFIC {
@@ -283,11 +286,11 @@ pub(crate) unsafe fn update_lanes(
         out.vol.write_lanes(c, v_new.to_array());
         out.mass.write_lanes(c, m_new.to_array());
         let void = ((ld(inp.void, c) + lo.get(packed::VOID, x)) - hi.get(packed::VOID, x))
-            .max(f64x8::ZERO);
+            .max(Lanes::ZERO);
         out.void.write_lanes(c, void.to_array());
         out.flo.write_lanes(c, lo.get(packed::MASS, x).to_array());
         out.fhi.write_lanes(c, hi.get(packed::MASS, x).to_array());
-        out.cmn.write_lanes(c, (f64x8::ZERO + m_new).to_array());
+        out.cmn.write_lanes(c, (Lanes::ZERO + m_new).to_array());
         out.touched.write_lanes(c, [true; LANES]);
         out.copied.write_lanes(c, [false; LANES]);
     }

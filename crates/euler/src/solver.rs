@@ -226,9 +226,8 @@ pub struct EulerSolver {
     pub(crate) last_stable: StableStep,
     /// Rows the current step leaves alone (see [`crate::quiet`]).
     pub(crate) quiet: Quiet,
-    /// Let the cell sweeps use the eight-lane kernels of [`crate::pure_rows`] and the
-    /// momentum sweeps their four-lane kernels (off: the scalar kernels everywhere, for
-    /// tests).
+    /// Let the cell and momentum sweeps use their vector kernels ([`crate::pure_rows`])
+    /// (off: the scalar kernels everywhere, for tests).
     pub(crate) vector_kernels: bool,
 }
 
