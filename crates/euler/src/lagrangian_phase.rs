@@ -10,8 +10,9 @@
 //! - Stress: Jaumann rotation, elastic trial deviator, radial return of `crates/material`;
 //!   pressure from the material's EOS at its density ratio and energy.
 //! - Bulk viscosity `q = ρ ℓ (C_q ℓ ε̇_v² − C_l c ε̇_v)` in compression.
-//! - Nodal forces `f_a^i = −¼ Σ_j σ_ij A_j s_a^j` (a quarter of each face traction),
-//!   gathered from the cells around a node (no scatter); velocities
+//! - Nodal forces `f_a^i = −¼ Σ_j σ_ij A_j s_a^j` (a quarter of each face traction): each
+//!   cell forms its forces on its eight corners once, and a node gathers those of the
+//!   cells around it (no scatter); velocities
 //!   `v^{n+1/2} = v^{n−1/2} + Δt F / m`, with Lysmer–Kuhlemeyer dashpots taken implicitly
 //!   (at the mean of the old and new velocities), then the kinematic constraints.
 //! - Energy `e' = e + [½(s+s'):Δε_dev − (p̄ + q) Δε_v] / ρ̄` (trapezoidal pressure, one
