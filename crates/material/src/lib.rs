@@ -22,9 +22,7 @@ pub use hardening::{FlowCache, FlowStress, Hardening, HardeningInput};
 pub use johnson_cook::{BilinearRateJohnsonCook, HardeningLaw, JohnsonCook, RateRegime};
 pub use material::Material;
 pub use material_file::MaterialFile;
-pub use radial_return::{
-    ReturnMapping, ReturnSettings, radial_return, radial_return_warm, radial_return_with_state,
-};
+pub use radial_return::{ReturnMapping, ReturnSettings, radial_return, radial_return_warm};
 pub use specific_heat::{HeatCapacityTable, SpecificHeat};
 pub use tensor::SymTensor;
 

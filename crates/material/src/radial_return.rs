@@ -54,45 +54,21 @@ pub struct ReturnMapping {
     pub iterations: u32,
 }
 
-/// Radial return of the trial deviator `trial` for shear modulus `shear_modulus`,
-/// current plastic strain `plastic_strain`, temperature `temperature` and step `dt`.
-///
-/// `state` is passed through to the hardening law.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-pub fn radial_return_with_state<H: Hardening + ?Sized>(
-    law: &H,
-    trial: SymTensor,
-    shear_modulus: f64,
-    plastic_strain: f64,
-    temperature: f64,
-    dt: f64,
-    state: &[f64],
-    settings: &ReturnSettings,
-) -> ReturnMapping {
-    radial_return_warm(
-        law,
-        trial,
-        shear_modulus,
-        plastic_strain,
-        temperature,
-        dt,
-        state,
-        settings,
-        f64::NAN,
-    )
-}
-
 /// Iterations after which a return whose law jumps in rate tests for its root at the jump
 /// (a return with a root converges well within them).
 const JUMP_TEST: u32 = 8;
 
-/// [`radial_return_with_state`] started from the plastic increment `guess` instead of the
-/// perfectly plastic estimate at the flow stress of zero rate: a solver's estimate from the
-/// previous step (the plastic rate it had, or the over-stress of the trial over the old
-/// stress) is usually within a few per cent of the root and saves iterations. Any value
-/// may be given; one outside the bracket `(0, q*/3G)`, or NaN, is ignored. The result
-/// agrees with the cold start to the tolerance of the residual.
+/// Radial return of the trial deviator `trial` for shear modulus `shear_modulus`,
+/// current plastic strain `plastic_strain`, temperature `temperature` and step `dt`;
+/// `state` is passed through to the hardening law.
+///
+/// The iteration starts from the plastic increment `guess`, or, where the guess is not
+/// usable, from the perfectly plastic estimate at the flow stress of zero rate
+/// ([`radial_return`] always starts there). A solver's estimate from the previous step
+/// (the plastic rate it had, or the over-stress of the trial over the old stress) is
+/// usually within a few per cent of the root and saves iterations. Any value may be given;
+/// one outside the bracket `(0, q*/3G)`, or NaN, is ignored. The result agrees with the
+/// cold start to the tolerance of the residual.
 #[allow(clippy::too_many_arguments)]
 pub fn radial_return_warm<H: Hardening + ?Sized>(
     law: &H,
@@ -250,7 +226,8 @@ fn jump_increments(jump: f64, dt: f64) -> Option<(f64, f64)> {
     (below / dt < jump && above / dt >= jump).then_some((below, above))
 }
 
-/// [`radial_return_with_state`] for a law with no extra state and default settings.
+/// [`radial_return_warm`] for a law with no extra state and default settings, started
+/// from the perfectly plastic estimate at the flow stress of zero rate (no guess).
 #[inline]
 pub fn radial_return<H: Hardening + ?Sized>(
     law: &H,
@@ -260,7 +237,7 @@ pub fn radial_return<H: Hardening + ?Sized>(
     temperature: f64,
     dt: f64,
 ) -> ReturnMapping {
-    radial_return_with_state(
+    radial_return_warm(
         law,
         trial,
         shear_modulus,
@@ -269,6 +246,7 @@ pub fn radial_return<H: Hardening + ?Sized>(
         dt,
         &[],
         &ReturnSettings::default(),
+        f64::NAN,
     )
 }
 
