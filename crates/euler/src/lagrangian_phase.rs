@@ -44,7 +44,9 @@
 
 use std::ops::Range;
 
-use coldspray_material::{Material, ReturnSettings, SymTensor, radial_return_warm};
+use coldspray_material::{
+    FlowFloor, Material, ReturnMapping, ReturnSettings, SymTensor, radial_return_warm,
+};
 use rayon::prelude::*;
 use wide::f64x8;
 
@@ -134,6 +136,8 @@ struct Moduli {
     shear: f64,
     /// `4G/3`, the shear part of the longitudinal modulus (Pa).
     four_thirds_shear: f64,
+    /// The hardening law's flow stress bound by temperature, for the elastic check.
+    floor: FlowFloor,
 }
 
 impl Moduli {
@@ -142,6 +146,7 @@ impl Moduli {
         Moduli {
             shear: g,
             four_thirds_shear: 4.0 / 3.0 * g,
+            floor: FlowFloor::new(&m.hardening),
         }
     }
 
@@ -645,21 +650,34 @@ impl StressKernel<'_> {
             0.5 * (rot[1][2] + rot[2][1]) + 2.0 * g * dt * dev[4],
             0.5 * (rot[2][0] + rot[0][2]) + 2.0 * g * dt * dev[5],
         ]);
-        // Started from the over-stress of the trial over the old stress: in plastic flow the
-        // old stress sits at the flow stress of the old rate, close to the new one.
-        let mises = |s: &SymTensor| (1.5 * s.dot(s)).sqrt();
-        let over = mises(&trial) - mises(&s_old);
-        let rr = radial_return_warm(
-            &mat.hardening,
-            trial,
-            g,
-            ep_old,
-            t_old,
-            dt,
-            &[],
-            &ReturnSettings::default(),
-            over / (3.0 * g),
-        );
+        // A trial stress at or below the law's bound at this temperature is elastic, as the
+        // return would find: no evaluation of the law. (A NaN fails the test.)
+        let floor = self.moduli[m].floor.at(t_old);
+        let rr = if 1.5 * trial.dot(&trial) <= floor * floor {
+            ReturnMapping {
+                deviatoric_stress: trial,
+                plastic_increment: 0.0,
+                plastic_work: 0.0,
+                yield_stress: floor,
+                iterations: 0,
+            }
+        } else {
+            // Started from the over-stress of the trial over the old stress: in plastic flow
+            // the old stress sits at the flow stress of the old rate, close to the new one.
+            let mises = |s: &SymTensor| (1.5 * s.dot(s)).sqrt();
+            let over = mises(&trial) - mises(&s_old);
+            radial_return_warm(
+                &mat.hardening,
+                trial,
+                g,
+                ep_old,
+                t_old,
+                dt,
+                &[],
+                &ReturnSettings::default(),
+                over / (3.0 * g),
+            )
+        };
         let s_new = rr.deviatoric_stress;
         let dw_dev = 0.5 * (s_old + s_new).dot(d_dev) * dt;
         let rho_mid = 0.5 * (rho + rho_new);

@@ -100,4 +100,14 @@ pub trait Hardening: Send + Sync + std::fmt::Debug {
     fn rate_jump(&self) -> Option<f64> {
         None
     }
+
+    /// A lower bound of the flow stress at `temperature` (K) over every plastic strain and
+    /// plastic strain rate (both ≥ 0) and state, non-increasing in temperature: a trial
+    /// stress at or below it is elastic without an evaluation of the law (see
+    /// [`crate::FlowFloor`]). Zero, the default, where the law gives none.
+    #[inline]
+    fn flow_stress_floor(&self, temperature: f64) -> f64 {
+        let _ = temperature;
+        0.0
+    }
 }

@@ -111,6 +111,25 @@ impl Hardening for JohnsonCook {
     fn melting_temperature(&self) -> f64 {
         self.melting_temperature
     }
+
+    fn flow_stress_floor(&self, temperature: f64) -> f64 {
+        let (t0, tm) = (self.reference_temperature, self.melting_temperature);
+        thermal_floor(self.a, self.b, &[self.c], self.m, t0, tm, temperature)
+    }
+}
+
+/// `A (1 − T*^m)`, the flow stress of a multiplicative Johnson–Cook law at zero strain and
+/// any rate at or below the reference, where it bounds the flow stress below: when the
+/// strain term cannot fall below `A` (`A, B ≥ 0`), no rate constant in `cs` is negative (the
+/// rate factor is then at least 1) and the thermal factor falls with temperature (`m > 0`).
+/// The product rounds to at most the law's own, whose factors are at least these. Zero
+/// where a condition fails.
+fn thermal_floor(a: f64, b: f64, cs: &[f64], m: f64, t0: f64, tm: f64, t: f64) -> f64 {
+    if a >= 0.0 && b >= 0.0 && cs.iter().all(|&c| c >= 0.0) && m > 0.0 {
+        a * thermal_term(m, t0, tm, t).0
+    } else {
+        0.0
+    }
 }
 
 /// One regime of a bilinear rate law: `1 + C ln(ε̇/ε̇0)`.
@@ -185,6 +204,12 @@ impl Hardening for BilinearRateJohnsonCook {
         self.melting_temperature
     }
 
+    fn flow_stress_floor(&self, temperature: f64) -> f64 {
+        let (t0, tm) = (self.reference_temperature, self.melting_temperature);
+        let cs = [self.low.c, self.high.c];
+        thermal_floor(self.a, self.b, &cs, self.m, t0, tm, temperature)
+    }
+
     #[inline]
     fn rate_jump(&self) -> Option<f64> {
         let (lo, hi) = (self.low, self.high);
@@ -242,6 +267,13 @@ impl Hardening for HardeningLaw {
         match self {
             HardeningLaw::JohnsonCook(h) => h.rate_jump(),
             HardeningLaw::BilinearRateJohnsonCook(h) => h.rate_jump(),
+        }
+    }
+
+    fn flow_stress_floor(&self, temperature: f64) -> f64 {
+        match self {
+            HardeningLaw::JohnsonCook(h) => h.flow_stress_floor(temperature),
+            HardeningLaw::BilinearRateJohnsonCook(h) => h.flow_stress_floor(temperature),
         }
     }
 }

@@ -7,6 +7,7 @@
 
 pub mod eos;
 pub mod error;
+pub mod floor;
 pub mod hardening;
 pub mod johnson_cook;
 pub mod library;
@@ -18,6 +19,7 @@ pub mod tensor;
 
 pub use eos::Eos;
 pub use error::MaterialError;
+pub use floor::FlowFloor;
 pub use hardening::{FlowCache, FlowStress, Hardening, HardeningInput};
 pub use johnson_cook::{BilinearRateJohnsonCook, HardeningLaw, JohnsonCook, RateRegime};
 pub use material::Material;
