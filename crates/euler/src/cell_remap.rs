@@ -66,6 +66,13 @@ pub(crate) mod packed {
     }
 }
 
+/// Whether a cell with volume fraction `f` of a material is mixed: it then has a Youngs
+/// plane for the material, which the donor reads ([`SweepView::face_flux`]).
+#[inline]
+fn is_mixed(f: f64) -> bool {
+    f > 0.0 && f < 1.0 - 1e-12
+}
+
 /// Read-only view of the state a sweep needs.
 #[derive(Clone, Copy)]
 pub(crate) struct SweepView<'a> {
@@ -536,6 +543,7 @@ fn march<const NM: usize>(
         let rw = n[0] + 1;
         faces[..n[2] * rw * plen]
             .par_chunks_mut(rw * plen)
+            .with_max_len(1)
             .enumerate()
             .for_each(|(k, rec)| {
                 for j in 0..n[1] {
@@ -629,6 +637,7 @@ fn march<const NM: usize>(
     let other = 3 - d;
     faces[..tasks * 2 * width * plen]
         .par_chunks_mut(2 * width * plen)
+        .with_max_len(1)
         .enumerate()
         .for_each(|(t, buf)| {
             let (mut lo, mut hi) = buf.split_at_mut(width * plen);
@@ -830,7 +839,7 @@ impl EulerSolver {
     fn sweep_cells(&mut self, d: usize, dt: f64, first: bool) {
         let geo = &self.geo;
         let nm = self.materials.len();
-        // Pass A: current fractions.
+        // Pass A: current fractions, and which rows hold a mixed cell.
         {
             let void = &self.scratch.void_vol;
             let mut fr: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
@@ -840,32 +849,54 @@ impl EulerSolver {
                 vols[m] = &r.vol;
             }
             let (n, quiet) = (geo.n, &self.quiet);
-            (0..n[1] * n[2]).into_par_iter().for_each(|r| {
-                if quiet.cell[r] {
-                    return;
-                }
-                for c in r * n[0]..(r + 1) * n[0] {
-                    let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
-                    for m in 0..nm {
-                        let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
-                        // SAFETY: index c is written by this task only.
-                        unsafe { fr[m].as_ref().unwrap().write(c, f) };
+            self.scratch
+                .row_mixed
+                .par_iter_mut()
+                .with_max_len(n[1])
+                .enumerate()
+                .for_each(|(r, mixed)| {
+                    let mut any = false;
+                    if !quiet.cell[r] {
+                        for c in r * n[0]..(r + 1) * n[0] {
+                            let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
+                            for m in 0..nm {
+                                let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
+                                any |= is_mixed(f);
+                                // SAFETY: index c is written by this task only.
+                                unsafe { fr[m].as_ref().unwrap().write(c, f) };
+                            }
+                        }
                     }
-                }
-            });
+                    *mixed = any;
+                });
         }
-        // Pass B: Youngs planes in mixed cells. The donor reads a plane only where the
-        // fraction is in this open range, so the other cells' entries are left stale.
+        // Pass B: Youngs planes in mixed cells, a row to a task over the rows that hold
+        // one. The donor reads a plane only where the fraction is mixed, so the other
+        // cells' entries are left stale.
+        let rows = &mut self.scratch.mixed_rows;
+        rows.clear();
+        rows.extend(
+            (self.scratch.row_mixed.iter().enumerate()).filter_map(|(r, &mx)| mx.then_some(r)),
+        );
+        let rows = &self.scratch.mixed_rows;
         for r in self.scratch.remap.iter_mut() {
             let frac = &r.frac;
-            r.plane.par_iter_mut().enumerate().for_each(|(c, p)| {
-                let f = frac[c];
-                if f > 0.0 && f < 1.0 - 1e-12 {
-                    *p = [f64::NAN; 4];
-                    let ijk = geo.cell_ijk(c);
-                    let g = youngs_gradient(geo, frac, ijk);
-                    if let Some(pl) = Plane::for_fraction([-g[0], -g[1], -g[2]], f, geo.size(ijk)) {
-                        *p = [pl.normal[0], pl.normal[1], pl.normal[2], pl.alpha];
+            let plane = Shared::new(&mut r.plane);
+            rows.par_iter().with_max_len(1).for_each(|&row| {
+                let (j, k) = (row % geo.n[1], row / geo.n[1]);
+                let first = geo.cell([0, j, k]);
+                for i in 0..geo.n[0] {
+                    let f = frac[first + i];
+                    if is_mixed(f) {
+                        let ijk = [i, j, k];
+                        let g = youngs_gradient(geo, frac, ijk);
+                        let normal = [-g[0], -g[1], -g[2]];
+                        let p = match Plane::for_fraction(normal, f, geo.size(ijk)) {
+                            Some(pl) => [pl.normal[0], pl.normal[1], pl.normal[2], pl.alpha],
+                            None => [f64::NAN; 4],
+                        };
+                        // SAFETY: the cells of a row are written by its task only.
+                        unsafe { plane.write(first + i, p) };
                     }
                 }
             });

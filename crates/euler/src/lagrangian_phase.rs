@@ -818,6 +818,7 @@ impl EulerSolver {
             .force
             .par_chunks_mut(CHUNK)
             .zip(self.scratch.cell_diag.par_iter_mut())
+            .with_max_len(1)
             .enumerate()
             .for_each(|(ch, (forces, partial))| {
                 let start = ch * CHUNK;
@@ -867,6 +868,7 @@ impl EulerSolver {
             .zip(self.nodes.external_force.par_chunks_mut(CHUNK))
             .zip(self.scratch.partials.par_iter_mut())
             .zip(self.scratch.impulse_partials.par_iter_mut())
+            .with_max_len(1)
             .enumerate()
             .for_each(|(ch, (((next, ext), sums), impulse))| {
                 let start = ch * CHUNK;
@@ -983,6 +985,7 @@ impl EulerSolver {
         let quiet = &self.quiet;
         let outcome = self.scratch.cell_diag[..chunks]
             .par_iter_mut()
+            .with_max_len(1)
             .enumerate()
             .map(|(ch, partial)| {
                 let start = ch * CHUNK;

@@ -141,6 +141,7 @@ impl EulerSolver {
         // in memory order, each with its own running state.
         self.scratch.node_lines[..width * tasks]
             .par_chunks_mut(width)
+            .with_max_len(1)
             .enumerate()
             .for_each(|(t, lines)| {
                 let (ta, tb) = (t % nn[1], t / nn[1]);

@@ -1,5 +1,11 @@
 //! Small parallel helpers: disjoint writes from a rayon loop and reductions whose result
 //! does not depend on the number of threads.
+//!
+//! The parallel loops of a step hand their pieces (chunks of [`CHUNK`] cells or nodes,
+//! sheets of a sweep, groups of rows) to the threads one at a time (`with_max_len`), not
+//! in runs of a quarter of the loop: where the work is uneven (the void above a substrate
+//! costs nothing, the mixed cells of an interface lie in a few rows) and where the host
+//! slows one thread down, a thread that is done takes the next piece instead of waiting.
 
 use std::marker::PhantomData;
 
@@ -54,6 +60,7 @@ pub(crate) fn chunked_sum<const K: usize>(
     let chunks = n.div_ceil(CHUNK);
     partials[..chunks]
         .par_iter_mut()
+        .with_max_len(1)
         .enumerate()
         .for_each(|(c, p)| {
             let mut s = [0.0; K];
@@ -114,6 +121,7 @@ pub(crate) fn par_rows<T: Send>(
 ) {
     debug_assert_eq!(out.len(), n[0] * n[1] * n[2]);
     out.par_chunks_mut(n[0])
+        .with_max_len(n[1])
         .enumerate()
         .for_each(|(r, row)| f(r % n[1], r / n[1], row));
 }

@@ -111,6 +111,10 @@ pub(crate) struct Scratch {
     pub faces: Vec<f64>,
     /// What crossed the end faces of a sweep, both ends, for the ledger.
     pub end_flux: Vec<crate::cell_remap::EndFlux>,
+    /// Per x-row of cells: whether a cell of it is mixed (a cell sweep's fractions).
+    pub row_mixed: Vec<bool>,
+    /// The rows with a mixed cell, in order (capacity: every row).
+    pub mixed_rows: Vec<usize>,
 }
 
 /// Running totals since the start (the conservation ledger).
@@ -325,6 +329,8 @@ impl EulerSolver {
             impulse_partials: vec![[0.0; 3]; chunks],
             faces: vec![0.0; crate::cell_remap::face_buffer_len(geo.n, materials.len())],
             end_flux: vec![[0.0; 2 * MAX_MATERIALS]; 2 * crate::cell_remap::max_lines(geo.n)],
+            row_mixed: vec![false; geo.n[1] * geo.n[2]],
+            mixed_rows: Vec::with_capacity(geo.n[1] * geo.n[2]),
         };
         Ok(EulerSolver {
             grid,
