@@ -7,7 +7,9 @@
 //!   Meth. Eng. 17 (1981) 679–706: on a box the hourglass base vectors are the four
 //!   products `Γ = (s_y s_z, s_x s_z, s_x s_y, s_x s_y s_z)`, mode rates
 //!   `h_α = Σ_a Γ_α^a v_a / 8`, forces `f_a = −(κ ρc V^{2/3} / 4) Σ_α h_α Γ_α^a`.
-//! - Stress: Jaumann rotation, elastic trial deviator, radial return of `crates/material`;
+//! - Stress: Jaumann rotation, elastic trial deviator, radial return of `crates/material`
+//!   (skipped where the trial stress lies at or below the law's flow-stress floor at the
+//!   cell's temperature, `FlowFloor`, where the return would hand it back unchanged);
 //!   pressure from the material's EOS at its density ratio and energy.
 //! - Bulk viscosity `q = ρ ℓ (C_q ℓ ε̇_v² − C_l c ε̇_v)` in compression.
 //! - Nodal forces `f_a^i = −¼ Σ_j σ_ij A_j s_a^j` (a quarter of each face traction): each
