@@ -130,10 +130,11 @@ impl CellOutcome {
     }
 }
 
-/// Moduli that [`Material`] computes with a division on every call, taken once per pass
-/// (by the same operations, so to the same bits).
+/// Moduli that [`Material`] computes with a division on every call, and the flow-stress
+/// floor of its hardening law, formed once when the solver is built (by the same
+/// operations, so to the same bits).
 #[derive(Clone, Copy, Debug, Default)]
-struct Moduli {
+pub(crate) struct Moduli {
     /// Shear modulus `G` (Pa).
     shear: f64,
     /// `4G/3`, the shear part of the longitudinal modulus (Pa).
@@ -153,7 +154,7 @@ impl Moduli {
     }
 
     /// The moduli of each material, in index order.
-    fn all(mats: &[Material]) -> [Moduli; MAX_MATERIALS] {
+    pub(crate) fn all(mats: &[Material]) -> [Moduli; MAX_MATERIALS] {
         std::array::from_fn(|m| mats.get(m).map(Moduli::of).unwrap_or_default())
     }
 
@@ -385,7 +386,7 @@ struct Fields<'a> {
 /// Everything the stress update of a cell reads and writes besides the node velocities.
 struct StressKernel<'a> {
     mats: &'a [Material],
-    moduli: [Moduli; MAX_MATERIALS],
+    moduli: &'a [Moduli; MAX_MATERIALS],
     fields: [Fields<'a>; MAX_MATERIALS],
     nm: usize,
     st: crate::settings::EulerSettings,
@@ -772,7 +773,7 @@ impl EulerSolver {
         let geo = &self.geo;
         let cells = &self.cells;
         let mats = &self.materials;
-        let moduli = Moduli::all(mats);
+        let moduli = &self.moduli;
         let vel = &self.nodes.velocity;
         let eps = self.settings.cutoff_fraction;
         let kappa = self.settings.hourglass;
@@ -972,7 +973,7 @@ impl EulerSolver {
         }
         let kernel = StressKernel {
             mats: &self.materials,
-            moduli: Moduli::all(&self.materials),
+            moduli: &self.moduli,
             fields: std::array::from_fn(|m| views[m.min(nm - 1)].unwrap()),
             nm,
             st: self.settings,

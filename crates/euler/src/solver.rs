@@ -233,6 +233,8 @@ pub struct EulerSolver {
     /// Let the cell and momentum sweeps use their vector kernels ([`crate::pure_rows`])
     /// (off: the scalar kernels everywhere, for tests).
     pub(crate) vector_kernels: bool,
+    /// Per material: the moduli and the flow-stress floor of the Lagrangian phase.
+    pub(crate) moduli: [crate::lagrangian_phase::Moduli; MAX_MATERIALS],
 }
 
 impl EulerSolver {
@@ -333,6 +335,7 @@ impl EulerSolver {
             mixed_rows: Vec::with_capacity(geo.n[1] * geo.n[2]),
         };
         Ok(EulerSolver {
+            moduli: crate::lagrangian_phase::Moduli::all(&materials),
             grid,
             geo,
             materials,
