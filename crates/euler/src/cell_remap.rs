@@ -66,11 +66,15 @@ pub(crate) mod packed {
     }
 }
 
+/// A material filling at least this fraction of a cell fills it: the cell is pure for it,
+/// with no Youngs plane, and the donor gives it the whole flux (scalar and vector kernels).
+pub(crate) const FULL: f64 = 1.0 - 1e-12;
+
 /// Whether a cell with volume fraction `f` of a material is mixed: it then has a Youngs
 /// plane for the material, which the donor reads ([`SweepView::face_flux`]).
 #[inline]
 fn is_mixed(f: f64) -> bool {
-    f > 0.0 && f < 1.0 - 1e-12
+    f > 0.0 && f < FULL
 }
 
 /// Read-only view of the state a sweep needs.
@@ -219,7 +223,7 @@ impl SweepView<'_> {
             }
             let f = vm / vtot;
             let p = self.plane[m][c];
-            fl[m] = if f >= 1.0 - 1e-12 || p[0].is_nan() {
+            fl[m] = if f >= FULL || p[0].is_nan() {
                 f * a
             } else {
                 let plane = Plane {

@@ -10,7 +10,7 @@
 //! selects do not cover (a mixed or empty donor, a cell through which nothing crosses)
 //! is left to the scalar kernel.
 
-use crate::cell_remap::packed;
+use crate::cell_remap::{self, packed};
 use crate::par::Shared;
 use crate::state::SPECIFIC;
 
@@ -163,7 +163,7 @@ pub(crate) fn faces_lanes(
     let ok = vtot.simd_gt(0.0)
         & vm.simd_gt(0.0)
         & mm.simd_gt(0.0)
-        & f.simd_ge(1.0 - 1e-12)
+        & f.simd_ge(cell_remap::FULL)
         & fl.simd_gt(0.0);
     // Slopes only where both neighbours hold the material.
     let floor = vg * inp.eps;
