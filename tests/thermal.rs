@@ -161,10 +161,10 @@ fn cooling_relaxes_the_hot_spots_and_extends_the_time_above_tg() {
 /// The paper's melting study (Fig 8): CTD at 550 m/s and Tp 150 °C gives a melted zone that is
 /// thin and small against the crater, and it grows with velocity. Melting is a thin-layer
 /// effect, so it needs a fine mesh: at 8 and 12 cells per diameter the hottest cell stays
-/// below Tm at 550 m/s (282 and 329 °C); at 16 it melts. About 15 minutes on 2 cores:
-/// `cargo test --release --test thermal -- --ignored`.
+/// below Tm at 550 m/s (282 and 329 °C); at 16 it melts. About 5 minutes on 2 cores (260 s
+/// measured), after the release build: `cargo test --release --test thermal -- --ignored`.
 #[test]
-#[ignore = "about 15 minutes on 2 cores (16 cells per diameter, two velocities)"]
+#[ignore = "about 5 minutes on 2 cores (16 cells per diameter, two velocities)"]
 fn coupled_analysis_melts_a_thin_layer_that_grows_with_velocity() {
     let run = |v: f64| {
         solve(&case(&[
