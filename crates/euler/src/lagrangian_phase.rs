@@ -43,6 +43,10 @@
 //! `impulse_partials` (nodes: the velocity update's terms, the external impulse). The
 //! rows a step skips ([`crate::quiet`]) are left out of every pass: what they would add
 //! to a sum is zero.
+//!
+//! In a grid of one material the stress update takes the cells of a row [`LANES`] at a
+//! time where they are filled and stay elastic (`lanes`), with the scalar update's
+//! operations in its order, so the results are the same numbers.
 
 use std::ops::Range;
 
@@ -56,8 +60,11 @@ use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
 use crate::geometry::Geometry;
 use crate::par::{CHUNK, Shared, ordered_sum};
+use crate::pure_rows::LANES;
 use crate::solver::{CellForce, DIAG, EulerSolver, StableStep};
 use crate::state::MAX_MATERIALS;
+
+mod lanes;
 
 /// The corner signs by axis, `SIGNS[j][a] = s_a^j = 2 b_j − 1` of corner
 /// `a = b_x + 2 b_y + 4 b_z`.
@@ -986,6 +993,7 @@ impl EulerSolver {
         let nc = geo.cell_count();
         let chunks = nc.div_ceil(CHUNK);
         let quiet = &self.quiet;
+        let lanes = self.vector_kernels && nm == 1;
         let outcome = self.scratch.cell_diag[..chunks]
             .par_iter_mut()
             .with_max_len(1)
@@ -1000,14 +1008,38 @@ impl EulerSolver {
                     }
                     let nodes = NodeRows::new(geo, vel, j, k);
                     let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
-                    for (i, c) in is.zip(first..) {
+                    let scalar = |i: usize, c: usize, outcome: &mut CellOutcome, work: &mut f64| {
                         let h = [geo.h[0][i], hy, hz];
                         let (o, wp) = kernel.cell(c, h, &nodes.corners(i));
-                        outcome = CellOutcome::combine(
-                            std::mem::replace(&mut outcome, CellOutcome::NONE),
-                            o,
-                        );
-                        work += wp;
+                        *outcome =
+                            CellOutcome::combine(std::mem::replace(outcome, CellOutcome::NONE), o);
+                        *work += wp;
+                    };
+                    let mut i = is.start;
+                    if lanes {
+                        while i + LANES <= is.end {
+                            let c = first + (i - is.start);
+                            // SAFETY: the chunk's cells belong to this task.
+                            let done =
+                                unsafe { kernel.cells_lanes(c, i, &geo.h[0], hy, hz, &nodes) };
+                            for b in 0..LANES {
+                                if (done.mask >> b) & 1 == 1 {
+                                    // An elastic or unmoved cell adds no plastic work.
+                                    let cell = c + b;
+                                    let s = StableStep {
+                                        dt: done.dt[b],
+                                        cell,
+                                    };
+                                    outcome.stable = outcome.stable.min(s);
+                                } else {
+                                    scalar(i + b, c + b, &mut outcome, &mut work);
+                                }
+                            }
+                            i += LANES;
+                        }
+                    }
+                    for i in i..is.end {
+                        scalar(i, first + (i - is.start), &mut outcome, &mut work);
                     }
                 });
                 partial[0] = work;
