@@ -824,6 +824,16 @@ impl EulerSolver {
         };
         let nc = geo.cell_count();
         let quiet = &self.quiet;
+        let p0 = press[0].unwrap();
+        let lanes = (self.vector_kernels && nm == 1).then(|| lanes::ForceInput {
+            fields: &cells.materials[0],
+            mat: &mats[0],
+            moduli: &moduli[0],
+            viscous_pressure: &cells.viscous_pressure,
+            volume_two_thirds: &geo.volume_two_thirds,
+            eps,
+            kappa,
+        });
         self.scratch
             .force
             .par_chunks_mut(CHUNK)
@@ -838,7 +848,23 @@ impl EulerSolver {
                         return;
                     }
                     let nodes = NodeRows::new(geo, vel, j, k);
-                    for (i, c) in is.zip(first..) {
+                    let mut i0 = is.start;
+                    if let Some(inp) = &lanes {
+                        while i0 + LANES <= is.end {
+                            let c = first + (i0 - is.start);
+                            let out = &mut forces[c - start..c - start + LANES];
+                            let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
+                            // SAFETY: the chunk's cells belong to this task.
+                            let power = unsafe {
+                                lanes::forces_lanes(inp, c, i0, &geo.h[0], hy, hz, &nodes, p0, out)
+                            };
+                            for pw in power {
+                                work += pw * dt_v;
+                            }
+                            i0 += LANES;
+                        }
+                    }
+                    for (i, c) in (i0..is.end).zip(first + (i0 - is.start)..) {
                         let (stress, impedance) = mixture(c);
                         let mut hourglass = [[0.0; 3]; 4];
                         let mut power = 0.0;
