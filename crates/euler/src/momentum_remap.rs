@@ -10,7 +10,7 @@
 
 use rayon::prelude::*;
 
-use crate::par::{Shared, chunked_sum};
+use crate::par::{Shared, chunked_sum_present};
 use crate::pure_rows::{LANES, Lanes, ld, van_leer};
 use crate::quiet::Quiet;
 use crate::solver::{DIAG, EulerSolver, gather_node_mass_at};
@@ -372,8 +372,8 @@ impl EulerSolver {
             });
         let (diag, set) = (&self.scratch.node_diag, &self.scratch.node_diag_set);
         // A record not set holds zeros, which leave the sums' bits unchanged.
-        let s = chunked_sum(geo.node_count(), &mut self.scratch.partials, |n| {
-            if set[n] { diag[n] } else { [0.0; DIAG] }
+        let s = chunked_sum_present(geo.node_count(), &mut self.scratch.partials, |n| {
+            set[n].then(|| diag[n])
         });
         let l = &mut self.ledger;
         for i in 0..3 {

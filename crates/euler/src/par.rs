@@ -75,6 +75,33 @@ pub(crate) fn chunked_sum<const K: usize>(
     ordered_sum(&partials[..chunks])
 }
 
+/// [`chunked_sum`] of the terms `f(i)` that are present: an absent term is a record of
+/// zeros, which leaves the sums' bits alone (a partial sum starts at `+0` and so never
+/// becomes `-0`), and is not added.
+pub(crate) fn chunked_sum_present<const K: usize>(
+    n: usize,
+    partials: &mut [[f64; K]],
+    f: impl Fn(usize) -> Option<[f64; K]> + Sync,
+) -> [f64; K] {
+    let chunks = n.div_ceil(CHUNK);
+    partials[..chunks]
+        .par_iter_mut()
+        .with_max_len(1)
+        .enumerate()
+        .for_each(|(c, p)| {
+            let mut s = [0.0; K];
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                if let Some(v) = f(i) {
+                    for k in 0..K {
+                        s[k] += v[k];
+                    }
+                }
+            }
+            *p = s;
+        });
+    ordered_sum(&partials[..chunks])
+}
+
 /// Sum per-chunk partial sums in chunk order (the last step of [`chunked_sum`]).
 pub(crate) fn ordered_sum<const K: usize>(partials: &[[f64; K]]) -> [f64; K] {
     let mut s = [0.0; K];
