@@ -44,9 +44,10 @@
 //! rows a step skips ([`crate::quiet`]) are left out of every pass: what they would add
 //! to a sum is zero.
 //!
-//! In a grid of one material the stress update takes the cells of a row [`LANES`] at a
-//! time where they are filled and stay elastic (`lanes`), with the scalar update's
-//! operations in its order, so the results are the same numbers.
+//! In a grid of one material the cell forces and the stress update take the cells of a
+//! row `LANES` at a time (`lanes`; the stress update where they are filled and stay
+//! elastic), with the scalar passes' operations in their order, so the results are the
+//! same numbers.
 
 use std::ops::Range;
 

@@ -1,7 +1,12 @@
-//! The stress update of [`LANES`] cells of a row at a time, for a grid of one material.
+//! The cell forces and the stress update of [`LANES`] cells of a row at a time, for a grid
+//! of one material.
+//!
+//! The cell-force kernel covers every lane: the mixture of one material, its pressure and
+//! impedances, and the hourglass resistance are formed in lanes, the corner forces cell by
+//! cell ([`super::corner_forces`]).
 //!
 //! Most cells of a substrate are filled with the material, hold no void and stay elastic
-//! in a step. For such cells this kernel does the operations of the scalar update
+//! in a step. For such cells the stress kernel does the operations of the scalar update
 //! ([`StressKernel::cell`], [`StressKernel::material_update`]) in the same order, one cell
 //! to a lane, so the results are the same numbers; the equation of state and the
 //! flow-stress floor are evaluated lane by lane through the scalar functions. A lane it
