@@ -57,22 +57,7 @@ pub(crate) fn chunked_sum<const K: usize>(
     partials: &mut [[f64; K]],
     f: impl Fn(usize) -> [f64; K] + Sync,
 ) -> [f64; K] {
-    let chunks = n.div_ceil(CHUNK);
-    partials[..chunks]
-        .par_iter_mut()
-        .with_max_len(1)
-        .enumerate()
-        .for_each(|(c, p)| {
-            let mut s = [0.0; K];
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                let v = f(i);
-                for k in 0..K {
-                    s[k] += v[k];
-                }
-            }
-            *p = s;
-        });
-    ordered_sum(&partials[..chunks])
+    chunked_sum_present(n, partials, |i| Some(f(i)))
 }
 
 /// [`chunked_sum`] of the terms `f(i)` that are present: an absent term is a record of

@@ -355,8 +355,8 @@ mod tests {
         format!("{:?}", e.state().unwrap())
     }
 
-    /// The cell sweeps' kernels and the stress update's (one material), and the momentum
-    /// sweeps' (any number).
+    /// The kernels of the cell sweeps, the cell forces and the stress update (one
+    /// material), and of the momentum sweeps (any number).
     #[test]
     fn lane_kernels_give_the_scalar_bits() {
         for copper in [false, true] {
