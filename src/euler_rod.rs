@@ -11,11 +11,11 @@ use std::time::Instant;
 use coldspray_euler::{Boundaries, Boundary, EulerSettings, EulerSolver, InitialState};
 use coldspray_material::{Material, ZERO_CELSIUS_K};
 use coldspray_mesh::RectilinearGrid;
-use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd, write_vtr};
 use serde::Serialize;
 
 use crate::case::{Case, Formulation, Target};
 use crate::error::DriverError;
+use crate::frames::write_grid_frame;
 use crate::output::write_atomic;
 use crate::run::{Progress, ProgressInfo, load_material};
 
@@ -187,34 +187,7 @@ pub fn run_euler_rod(
             if let Some(dir) = out {
                 write_atomic(&dir.join("history.csv"), csv.as_bytes())?;
                 if case.output.paraview {
-                    let n = e.grid().cell_count();
-                    let mut eqps = vec![0.0; n];
-                    e.plastic_strain_into(&mut eqps)?;
-                    let file = format!("rod_{:05}.vtr", pvd.len());
-                    write_vtr(
-                        &dir.join(&file),
-                        e.grid(),
-                        &[NamedField {
-                            name: "velocity_m_s",
-                            field: Field::Vector(e.velocities()),
-                        }],
-                        &[
-                            NamedField {
-                                name: "volume_fraction",
-                                field: Field::Scalar(e.material_fraction()),
-                            },
-                            NamedField {
-                                name: "equivalent_plastic_strain",
-                                field: Field::Scalar(&eqps),
-                            },
-                        ],
-                    )?;
-                    pvd.push(PvdEntry {
-                        time: t,
-                        part: 0,
-                        file,
-                    });
-                    write_pvd(&dir.join("rod.pvd"), &pvd)?;
+                    write_grid_frame(dir, "rod", &e, t, &mut pvd)?;
                 }
             }
             while next_output <= t {

@@ -7,12 +7,13 @@ use std::time::Instant;
 use coldspray_euler::{Boundaries, Boundary, EulerSettings};
 use coldspray_material::{Material, ZERO_CELSIUS_K};
 use coldspray_mesh::sphere;
-use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd, write_vtr, write_vtu};
+use coldspray_mesh::vtk::PvdEntry;
 use coldspray_thermal::GapConductance;
 use serde::{Deserialize, Serialize};
 
 use crate::case::{Case, SubstrateBoundary, Target, ThermalMode};
 use crate::error::{DriverError, Guard};
+use crate::frames::{write_grid_frame, write_solid_frame};
 use crate::heat::{CoolingPlan, CoolingReport, HeatAccount, HeatSettings};
 use crate::impact::{ImpactModel, ImpactSetup, ModelEnergies};
 use crate::output::write_atomic;
@@ -540,86 +541,12 @@ impl ImpactRun {
     fn write_frame(
         &self,
         dir: &Path,
-        index: usize,
         time: f64,
         pvd_particle: &mut Vec<PvdEntry>,
         pvd_substrate: &mut Vec<PvdEntry>,
     ) -> Result<(), DriverError> {
-        let s = &self.model.solid;
-        let sub = &self.model.substrate;
-        let file = format!("particle_{index:05}.vtu");
-        let temperature_c: Vec<f64> = s
-            .element_temperatures()
-            .iter()
-            .map(|t| t - ZERO_CELSIUS_K)
-            .collect();
-        write_vtu(
-            &dir.join(&file),
-            s.positions(),
-            s.connectivity(),
-            &[NamedField {
-                name: "velocity_m_s",
-                field: Field::Vector(s.velocities()),
-            }],
-            &[
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(s.element_eqps()),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&temperature_c),
-                },
-                NamedField {
-                    name: "von_mises_pa",
-                    field: Field::Scalar(&s.von_mises()),
-                },
-            ],
-        )?;
-        pvd_particle.push(PvdEntry {
-            time,
-            part: 0,
-            file,
-        });
-        write_pvd(&dir.join("particle.pvd"), pvd_particle)?;
-
-        let grid = sub.grid();
-        let n = grid.cell_count();
-        let mut eqps = vec![0.0; n];
-        let mut temp = vec![0.0; n];
-        sub.plastic_strain_into(&mut eqps)?;
-        sub.temperature_into(&mut temp, f64::NAN)?;
-        let temp_c: Vec<f64> = temp.iter().map(|t| t - ZERO_CELSIUS_K).collect();
-        let file = format!("substrate_{index:05}.vtr");
-        write_vtr(
-            &dir.join(&file),
-            grid,
-            &[NamedField {
-                name: "velocity_m_s",
-                field: Field::Vector(sub.velocities()),
-            }],
-            &[
-                NamedField {
-                    name: "volume_fraction",
-                    field: Field::Scalar(sub.material_fraction()),
-                },
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(&eqps),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&temp_c),
-                },
-            ],
-        )?;
-        pvd_substrate.push(PvdEntry {
-            time,
-            part: 0,
-            file,
-        });
-        write_pvd(&dir.join("substrate.pvd"), pvd_substrate)?;
-        Ok(())
+        write_solid_frame(dir, "particle", &self.model.solid, time, pvd_particle)?;
+        write_grid_frame(dir, "substrate", &self.model.substrate, time, pvd_substrate)
     }
 }
 
@@ -820,9 +747,8 @@ pub fn run_impact_with(
             st.history.push(row);
             if let Some(dir) = out {
                 if paraview {
-                    let index = st.pvd_particle.len();
                     let t = run.model.time();
-                    run.write_frame(dir, index, t, &mut st.pvd_particle, &mut st.pvd_substrate)?;
+                    run.write_frame(dir, t, &mut st.pvd_particle, &mut st.pvd_substrate)?;
                 }
                 write_atomic(&dir.join("history.csv"), csv_text(&st.history)?.as_bytes())?;
             }
@@ -906,8 +832,7 @@ pub fn run_impact_with(
             && paraview
         {
             let t = run.model.time() + report.duration_s;
-            let index = st.pvd_particle.len();
-            run.write_frame(dir, index, t, &mut st.pvd_particle, &mut st.pvd_substrate)?;
+            run.write_frame(dir, t, &mut st.pvd_particle, &mut st.pvd_substrate)?;
         }
         let mut cooled = run.section()?;
         cooled.time_ns += report.duration_s * 1e9;
@@ -1035,9 +960,8 @@ fn fail(
         // The frame of this state, unless the output just written shows it already.
         let shown = st.pvd_particle.last().map(|e| e.time) == Some(run.model.time());
         if run.case.output.paraview && !shown {
-            let index = st.pvd_particle.len();
             let t = run.model.time();
-            run.write_frame(dir, index, t, &mut st.pvd_particle, &mut st.pvd_substrate)?;
+            run.write_frame(dir, t, &mut st.pvd_particle, &mut st.pvd_substrate)?;
         }
         let summary = run.summary(st, RunStatus::Failed, Some(message), None)?;
         write_summary(dir, &summary)

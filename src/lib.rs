@@ -15,6 +15,7 @@ pub mod case;
 pub mod checkpoint;
 pub mod error;
 pub mod euler_rod;
+mod frames;
 pub mod heat;
 pub mod impact;
 pub mod impact_run;

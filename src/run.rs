@@ -7,13 +7,12 @@ use std::time::Instant;
 
 use coldspray_lagrange::{Axis, Energies, RigidWall, Solid};
 use coldspray_material::{Material, ZERO_CELSIUS_K, library};
-use coldspray_mesh::{
-    Field, HexMesh, NamedField, PvdEntry, cylinder, sphere, write_pvd, write_vtu,
-};
+use coldspray_mesh::{HexMesh, PvdEntry, cylinder, sphere};
 use serde::Serialize;
 
 use crate::case::{Case, Shape, Target};
 use crate::error::DriverError;
+use crate::frames::write_solid_frame;
 use crate::output::{HistoryRow, history_csv, write_atomic};
 
 /// Where a run is, for a progress display.
@@ -385,67 +384,8 @@ impl Model {
         }
     }
 
-    fn write_frame(
-        &self,
-        dir: &Path,
-        index: usize,
-        pvd: &mut Vec<PvdEntry>,
-    ) -> Result<(), DriverError> {
-        let s = &self.solid;
-        let file = format!("particle_{index:05}.vtu");
-        let displacement: Vec<[f64; 3]> = s
-            .positions()
-            .iter()
-            .zip(s.reference_positions())
-            .map(|(x, x0)| [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]])
-            .collect();
-        let temperature_c: Vec<f64> = s
-            .element_temperatures()
-            .iter()
-            .map(|t| t - ZERO_CELSIUS_K)
-            .collect();
-        let von_mises = s.von_mises();
-        let pressure = s.pressures();
-        write_vtu(
-            &dir.join(&file),
-            s.positions(),
-            s.connectivity(),
-            &[
-                NamedField {
-                    name: "displacement_m",
-                    field: Field::Vector(&displacement),
-                },
-                NamedField {
-                    name: "velocity_m_s",
-                    field: Field::Vector(s.velocities()),
-                },
-            ],
-            &[
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(s.element_eqps()),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&temperature_c),
-                },
-                NamedField {
-                    name: "von_mises_pa",
-                    field: Field::Scalar(&von_mises),
-                },
-                NamedField {
-                    name: "pressure_pa",
-                    field: Field::Scalar(&pressure),
-                },
-            ],
-        )?;
-        pvd.push(PvdEntry {
-            time: s.time(),
-            part: 1,
-            file,
-        });
-        write_pvd(&dir.join("particle.pvd"), pvd)?;
-        Ok(())
+    fn write_frame(&self, dir: &Path, pvd: &mut Vec<PvdEntry>) -> Result<(), DriverError> {
+        write_solid_frame(dir, "particle", &self.solid, self.solid.time(), pvd)
     }
 }
 
@@ -558,8 +498,7 @@ pub fn run_model_with(
             st.history.push(model.history_row(&energies));
             if let Some(dir) = out {
                 if paraview {
-                    let index = st.pvd.len();
-                    model.write_frame(dir, index, &mut st.pvd)?;
+                    model.write_frame(dir, &mut st.pvd)?;
                 }
                 write_atomic(
                     &dir.join("history.csv"),

@@ -23,7 +23,7 @@
 //! x in memory order, holding the face records of the current and the next row of faces.
 //! Every face is computed once, while the donor's neighbours are still in cache, and the
 //! end faces are kept for the outflow ledger. The records are stored by field, so the
-//! vector kernels of [`crate::pure_rows`] take several faces or cells of one material at
+//! vector kernels of `pure_rows` take several faces or cells of one material at
 //! a time; the scalar kernels take the rest. The kernels are monomorphised over the number
 //! of materials. A cell through which nothing flows is copied to the next buffer, once per
 //! step: the next sweep finds it in both buffers.
@@ -494,7 +494,7 @@ const RECORD_MAX: usize = 3 + MAX_MATERIALS * (2 + SPECIFIC);
 /// holding the records of the current and the next row of faces, so every face is
 /// computed once and its donor's neighbours are still in cache. The records are stored by
 /// field (field `f` of face `x` of a row at `f · width + x`), so the vector kernels of
-/// [`crate::pure_rows`] read and write them in memory order; they take the faces and cells
+/// `pure_rows` read and write them in memory order; they take the faces and cells
 /// of one material away from the grid ends, the scalar kernels the rest. The rows of cells
 /// the step skips (`skip`, per x-row) are not updated, and a face between two of them is
 /// not computed (nothing crosses it); the end faces always are, for the ledger.

@@ -34,14 +34,14 @@
 //!
 //! # Loops
 //!
-//! Each pass runs in parallel over fixed chunks of [`CHUNK`] cells or nodes and walks its
+//! Each pass runs in parallel over fixed chunks of `CHUNK` cells or nodes and walks its
 //! chunk x-row by x-row, so the neighbours of a point are offsets into a few rows and no
 //! index is divided per point. A pass sums its ledger terms per chunk in index order and
-//! then over the chunks in order, the summation of [`crate::par::chunked_sum`], so the
+//! then over the chunks in order, the summation of `par::chunked_sum`, so the
 //! totals do not depend on the number of threads. The per-chunk sums go to the first
 //! entries of `cell_diag` (cells: plastic, hourglass work) and to `partials` and
 //! `impulse_partials` (nodes: the velocity update's terms, the external impulse). The
-//! rows a step skips ([`crate::quiet`]) are left out of every pass: what they would add
+//! rows a step skips (module `quiet`) are left out of every pass: what they would add
 //! to a sum is zero.
 //!
 //! In a grid of one material the cell forces and the stress update take the cells of a

@@ -3,7 +3,7 @@
 //!
 //! One-point integration with the uniform-strain gradient and orthogonal hourglass control of
 //! Flanagan & Belytschko (1981), an objective stress rate (Jaumann or Green–Naghdi), J2
-//! plasticity through [`coldspray_material::radial_return`], pressure from the material's
+//! plasticity through [`coldspray_material::radial_return()`], pressure from the material's
 //! equation of state, linear + quadratic bulk viscosity, lumped mass, central differences
 //! with velocities at half steps, symmetry planes, adiabatic heating and a rigid wall.
 //! Reference for the explicit machinery: D. J. Benson, CMAME 99 (1992) 235–394.

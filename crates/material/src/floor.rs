@@ -21,7 +21,7 @@ pub const FLOOR_BINS: usize = 256;
 const MARGIN: f64 = 1e-9;
 
 /// [`Hardening::flow_stress_floor`] tabulated by temperature: `values[k]` is the bound at
-/// `t_lo + k (t_hi − t_lo) / FLOOR_BINS` less [`MARGIN`], and a temperature in bin
+/// `t_lo + k (t_hi − t_lo) / FLOOR_BINS` less `MARGIN`, and a temperature in bin
 /// `(T_{k−1}, T_k]` reads `values[k]`, the bound at the bin's hot end. The default is no
 /// bound (zero everywhere).
 #[derive(Clone, Copy, Debug)]

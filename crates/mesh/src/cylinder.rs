@@ -1,6 +1,6 @@
 //! Hexahedral mesh of a circular cylinder (a rod) with an O-grid ("butterfly") core: the
 //! cross-section is a square of half-width `a = INNER_FRACTION · R` meshed uniformly and bulged
-//! towards a circle (as the sphere's inner block, [`crate::sphere::bulge`]), wrapped by four
+//! towards a circle (as the sphere's inner block, `sphere::bulge`), wrapped by four
 //! shell blocks joining each side to the circle at equiangular nodes, extruded along z. The
 //! worst corner is where two shell blocks meet a square corner (minimum scaled Jacobian ≈ 0.79).
 

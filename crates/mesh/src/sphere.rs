@@ -1,5 +1,5 @@
 //! Hexahedral mesh of a ball with an O-grid ("butterfly") core: an inner block, a cube of
-//! half-width `a = INNER_FRACTION · R` meshed uniformly and bulged towards a sphere ([`bulge`]),
+//! half-width `a = INNER_FRACTION · R` meshed uniformly and bulged towards a sphere (`bulge`),
 //! wrapped by six shell blocks that join each block face to the sphere along straight radial
 //! lines. Outer nodes follow the equiangular gnomonic cube-to-sphere map (Ronchi, Iacono &
 //! Paolucci, "The cubed sphere", J. Comput. Phys. 124 (1996) 93–114), so no element is
@@ -17,7 +17,7 @@ use crate::symmetry::restrict;
 pub const INNER_FRACTION: f64 = 0.6;
 
 /// How far the inner block's nested cube surfaces are pulled towards spheres, in [0, 1]
-/// (0: flat cube, 1: sphere; see [`bulge`]).
+/// (0: flat cube, 1: sphere; see `bulge`).
 pub const INNER_BULGE: f64 = 0.6;
 
 /// Largest number of elements a full (uncut) particle or rod mesh may hold: about 2 GB of
