@@ -104,7 +104,8 @@ fn taylor_rod_length_and_foot_converge_with_the_mesh() {
     check_convergence([4, 6, 8]);
 }
 
-/// Fine meshes (8, 12, 16 cells per diameter): minutes in release, not timed yet. Run:
+/// Fine meshes (8, 12, 16 cells per diameter): 20 s in release on two cores (2026-12-17,
+/// after the build; two to three times that on a slower host). Run:
 /// `cargo test --release --test taylor -- --ignored --nocapture`.
 #[test]
 #[ignore]

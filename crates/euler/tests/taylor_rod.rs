@@ -141,8 +141,8 @@ fn eulerian_copper_rod_shortens_on_the_fixed_bottom_and_keeps_its_mass() {
     );
 }
 
-/// Finer cells for the comparison with the Lagrangian rod: several minutes in release (not
-/// timed on a quiet machine). Run: `cargo test --release -p coldspray-euler --test taylor_rod -- --ignored --nocapture`.
+/// Finer cells for the comparison with the Lagrangian rod: 12 s in release on two cores
+/// (2026-12-17, after the build; two to three times that on a slower host). Run: `cargo test --release -p coldspray-euler --test taylor_rod -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn eulerian_copper_rod_length_against_cell_size() {
