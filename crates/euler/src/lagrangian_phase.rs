@@ -750,11 +750,7 @@ impl EulerSolver {
             &self.nodes.velocity,
             &self.nodes.external_force,
         );
-        let dt_v = if self.cycle == 0 {
-            0.5 * dt
-        } else {
-            0.5 * (self.previous_dt + dt)
-        };
+        let dt_v = self.velocity_interval(dt);
         self.ledger.hourglass_work += self.cell_forces(dt_v);
         self.node_update(dt_v);
         let (out, plastic_work) = self.stress_update(dt);

@@ -651,6 +651,18 @@ impl EulerSolver {
         self.cycle
     }
 
+    /// The interval over which a step of `dt` turns the node forces into velocity (s): the
+    /// mean of the previous step and this one (half of this one at the first step), as
+    /// the central-difference update has it. A force `F` held over the step gives its node
+    /// the impulse `F` times this.
+    pub fn velocity_interval(&self, dt: f64) -> f64 {
+        if self.cycle == 0 {
+            0.5 * dt
+        } else {
+            0.5 * (self.previous_dt + dt)
+        }
+    }
+
     /// Rows of cells (x-rows) the last step left alone: void rows with no material, moving
     /// node or external force in them or in the rows around them, calm in the step before
     /// too. Nothing in them could change, so skipping them changes no bit of the result.
