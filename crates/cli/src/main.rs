@@ -1,7 +1,7 @@
 //! The `coldspray` command: runs cases, studies and look-ups of the coupled
 //! Eulerian–Lagrangian cold-spray model.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 mod cluster_cmd;
 mod impact_cmd;
@@ -63,8 +63,20 @@ fn init_logging() {
         .try_init();
 }
 
+/// The version line: the crate version and the instruction set the vector kernels chose
+/// on this processor at run time.
+fn version() -> &'static str {
+    let v = format!(
+        "{} (kernels: {})",
+        env!("CARGO_PKG_VERSION"),
+        coldspray_simd::kernels()
+    );
+    v.leak()
+}
+
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let matches = Cli::command().version(version()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     init_logging();
     let result = match cli.command {
         Command::Material(args) => material_cmd::run(args),

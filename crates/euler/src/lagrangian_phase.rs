@@ -57,8 +57,10 @@ use coldspray_material::{
     FlowFloor, Material, ReturnMapping, ReturnSettings, SymTensor, radial_return_warm,
 };
 use coldspray_mesh::hourglass::viscous_coefficient;
+use coldspray_simd::F64x8 as f64x8;
 use rayon::prelude::*;
-use wide::f64x8;
+
+use coldspray_simd::dispatch;
 
 use crate::boundary::{Boundaries, Boundary};
 use crate::error::EulerError;
@@ -831,47 +833,58 @@ impl EulerSolver {
             .with_max_len(1)
             .enumerate()
             .for_each(|(ch, (forces, partial))| {
-                let start = ch * CHUNK;
-                let mut work = 0.0;
-                for_row_segments(geo.n, start..start + forces.len(), |j, k, is, first| {
-                    if quiet.cell_row(geo.n, j, k) {
-                        return;
-                    }
-                    let nodes = NodeRows::new(geo, vel, j, k);
-                    let mut i0 = is.start;
-                    if let Some(inp) = &lanes {
-                        while i0 + LANES <= is.end {
-                            let c = first + (i0 - is.start);
-                            let out = &mut forces[c - start..c - start + LANES];
-                            let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
-                            // SAFETY: the chunk's cells belong to this task.
-                            let power = unsafe {
-                                lanes::forces_lanes(inp, c, i0, &geo.h[0], hy, hz, &nodes, p0, out)
-                            };
-                            for pw in power {
-                                work += pw * dt_v;
+                dispatch(
+                    #[inline(always)]
+                    || {
+                        let start = ch * CHUNK;
+                        let mut work = 0.0;
+                        for_row_segments(geo.n, start..start + forces.len(), |j, k, is, first| {
+                            if quiet.cell_row(geo.n, j, k) {
+                                return;
                             }
-                            i0 += LANES;
-                        }
-                    }
-                    for (i, c) in (i0..is.end).zip(first + (i0 - is.start)..) {
-                        let (stress, impedance) = mixture(c);
-                        let mut hourglass = [[0.0; 3]; 4];
-                        let mut power = 0.0;
-                        if impedance[0] > 0.0 && kappa > 0.0 {
-                            let coef =
-                                viscous_coefficient(kappa, impedance[0], geo.volume_two_thirds[c]);
-                            (hourglass, power) = hourglass_resistance(&nodes.corners(i), coef);
-                        }
-                        let (hx, hy, hz) = (geo.h[0][i], geo.h[1][j], geo.h[2][k]);
-                        let t = traction(stress, [hy * hz, hx * hz, hx * hy]);
-                        let out = &mut forces[c - start];
-                        corner_forces(&t, &hourglass, &mut out.corner);
-                        out.impedance = impedance;
-                        work += power * dt_v;
-                    }
-                });
-                partial[1] = work;
+                            let nodes = NodeRows::new(geo, vel, j, k);
+                            let mut i0 = is.start;
+                            if let Some(inp) = &lanes {
+                                while i0 + LANES <= is.end {
+                                    let c = first + (i0 - is.start);
+                                    let out = &mut forces[c - start..c - start + LANES];
+                                    let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
+                                    // SAFETY: the chunk's cells belong to this task.
+                                    let power = unsafe {
+                                        lanes::forces_lanes(
+                                            inp, c, i0, &geo.h[0], hy, hz, &nodes, p0, out,
+                                        )
+                                    };
+                                    for pw in power {
+                                        work += pw * dt_v;
+                                    }
+                                    i0 += LANES;
+                                }
+                            }
+                            for (i, c) in (i0..is.end).zip(first + (i0 - is.start)..) {
+                                let (stress, impedance) = mixture(c);
+                                let mut hourglass = [[0.0; 3]; 4];
+                                let mut power = 0.0;
+                                if impedance[0] > 0.0 && kappa > 0.0 {
+                                    let coef = viscous_coefficient(
+                                        kappa,
+                                        impedance[0],
+                                        geo.volume_two_thirds[c],
+                                    );
+                                    (hourglass, power) =
+                                        hourglass_resistance(&nodes.corners(i), coef);
+                                }
+                                let (hx, hy, hz) = (geo.h[0][i], geo.h[1][j], geo.h[2][k]);
+                                let t = traction(stress, [hy * hz, hx * hz, hx * hy]);
+                                let out = &mut forces[c - start];
+                                corner_forces(&t, &hourglass, &mut out.corner);
+                                out.impedance = impedance;
+                                work += power * dt_v;
+                            }
+                        });
+                        partial[1] = work;
+                    },
+                )
             });
         ordered_sum(&self.scratch.cell_diag[..nc.div_ceil(CHUNK)])[1]
     }
@@ -898,52 +911,57 @@ impl EulerSolver {
             .with_max_len(1)
             .enumerate()
             .for_each(|(ch, (((next, ext), sums), impulse))| {
-                let start = ch * CHUNK;
-                let mut s = [0.0; DIAG];
-                let mut e = [0.0; 3];
-                for_row_segments(nn, start..start + next.len(), |j, k, is, first| {
-                    if quiet.node_row(nn, j, k) {
-                        return;
-                    }
-                    let around = CellRows::new(geo, force, j, k);
-                    // Only nodes on a non-reflecting face have dashpots.
-                    let row_damped = (j == 0 && absorbing(1, 0))
-                        || (j == nn[1] - 1 && absorbing(1, 1))
-                        || (k == 0 && absorbing(2, 0))
-                        || (k == nn[2] - 1 && absorbing(2, 1));
-                    for (i, n) in is.zip(first..) {
-                        let external = ext[n - start];
-                        let mut f = external;
-                        around.add_forces(i, &mut f);
-                        let damped = row_damped
-                            || (i == 0 && absorbing(0, 0))
-                            || (i == nn[0] - 1 && absorbing(0, 1));
-                        let node = NodeInput {
-                            mass: mass[n],
-                            cutoff: cutoff[n],
-                            velocity: vel[n],
-                            force: f,
-                            external,
-                            damp: if damped {
-                                dashpots(geo, bnd, force, [i, j, k])
-                            } else {
-                                [0.0; 3]
-                            },
-                            constraint: constraint[n],
-                        };
-                        let (nv, out) = velocity_update(&node, dt_v);
-                        next[n - start] = nv;
-                        for q in 0..DIAG {
-                            s[q] += out[q];
-                        }
-                        for q in 0..3 {
-                            e[q] += external[q] * dt_v;
-                        }
-                        ext[n - start] = [0.0; 3];
-                    }
-                });
-                *sums = s;
-                *impulse = e;
+                dispatch(
+                    #[inline(always)]
+                    || {
+                        let start = ch * CHUNK;
+                        let mut s = [0.0; DIAG];
+                        let mut e = [0.0; 3];
+                        for_row_segments(nn, start..start + next.len(), |j, k, is, first| {
+                            if quiet.node_row(nn, j, k) {
+                                return;
+                            }
+                            let around = CellRows::new(geo, force, j, k);
+                            // Only nodes on a non-reflecting face have dashpots.
+                            let row_damped = (j == 0 && absorbing(1, 0))
+                                || (j == nn[1] - 1 && absorbing(1, 1))
+                                || (k == 0 && absorbing(2, 0))
+                                || (k == nn[2] - 1 && absorbing(2, 1));
+                            for (i, n) in is.zip(first..) {
+                                let external = ext[n - start];
+                                let mut f = external;
+                                around.add_forces(i, &mut f);
+                                let damped = row_damped
+                                    || (i == 0 && absorbing(0, 0))
+                                    || (i == nn[0] - 1 && absorbing(0, 1));
+                                let node = NodeInput {
+                                    mass: mass[n],
+                                    cutoff: cutoff[n],
+                                    velocity: vel[n],
+                                    force: f,
+                                    external,
+                                    damp: if damped {
+                                        dashpots(geo, bnd, force, [i, j, k])
+                                    } else {
+                                        [0.0; 3]
+                                    },
+                                    constraint: constraint[n],
+                                };
+                                let (nv, out) = velocity_update(&node, dt_v);
+                                next[n - start] = nv;
+                                for q in 0..DIAG {
+                                    s[q] += out[q];
+                                }
+                                for q in 0..3 {
+                                    e[q] += external[q] * dt_v;
+                                }
+                                ext[n - start] = [0.0; 3];
+                            }
+                        });
+                        *sums = s;
+                        *impulse = e;
+                    },
+                )
             });
         let chunks = geo.node_count().div_ceil(CHUNK);
         let s = ordered_sum(&self.scratch.partials[..chunks]);
@@ -1016,51 +1034,67 @@ impl EulerSolver {
             .with_max_len(1)
             .enumerate()
             .map(|(ch, partial)| {
-                let start = ch * CHUNK;
-                let mut outcome = CellOutcome::NONE;
-                let mut work = 0.0;
-                for_row_segments(geo.n, start..(start + CHUNK).min(nc), |j, k, is, first| {
-                    if quiet.cell_row(geo.n, j, k) {
-                        return;
-                    }
-                    let nodes = NodeRows::new(geo, vel, j, k);
-                    let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
-                    let scalar = |i: usize, c: usize, outcome: &mut CellOutcome, work: &mut f64| {
-                        let h = [geo.h[0][i], hy, hz];
-                        let (o, wp) = kernel.cell(c, h, &nodes.corners(i));
-                        *outcome =
-                            CellOutcome::combine(std::mem::replace(outcome, CellOutcome::NONE), o);
-                        *work += wp;
-                    };
-                    let mut i = is.start;
-                    if lanes {
-                        while i + LANES <= is.end {
-                            let c = first + (i - is.start);
-                            // SAFETY: the chunk's cells belong to this task.
-                            let done =
-                                unsafe { kernel.cells_lanes(c, i, &geo.h[0], hy, hz, &nodes) };
-                            for b in 0..LANES {
-                                if (done.mask >> b) & 1 == 1 {
-                                    // An elastic or unmoved cell adds no plastic work.
-                                    let cell = c + b;
-                                    let s = StableStep {
-                                        dt: done.dt[b],
-                                        cell,
-                                    };
-                                    outcome.stable = outcome.stable.min(s);
-                                } else {
-                                    scalar(i + b, c + b, &mut outcome, &mut work);
+                dispatch(
+                    #[inline(always)]
+                    || {
+                        let start = ch * CHUNK;
+                        let mut outcome = CellOutcome::NONE;
+                        let mut work = 0.0;
+                        for_row_segments(
+                            geo.n,
+                            start..(start + CHUNK).min(nc),
+                            |j, k, is, first| {
+                                if quiet.cell_row(geo.n, j, k) {
+                                    return;
                                 }
-                            }
-                            i += LANES;
-                        }
-                    }
-                    for i in i..is.end {
-                        scalar(i, first + (i - is.start), &mut outcome, &mut work);
-                    }
-                });
-                partial[0] = work;
-                outcome
+                                let nodes = NodeRows::new(geo, vel, j, k);
+                                let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
+                                let scalar =
+                                    |i: usize,
+                                     c: usize,
+                                     outcome: &mut CellOutcome,
+                                     work: &mut f64| {
+                                        let h = [geo.h[0][i], hy, hz];
+                                        let (o, wp) = kernel.cell(c, h, &nodes.corners(i));
+                                        *outcome = CellOutcome::combine(
+                                            std::mem::replace(outcome, CellOutcome::NONE),
+                                            o,
+                                        );
+                                        *work += wp;
+                                    };
+                                let mut i = is.start;
+                                if lanes {
+                                    while i + LANES <= is.end {
+                                        let c = first + (i - is.start);
+                                        // SAFETY: the chunk's cells belong to this task.
+                                        let done = unsafe {
+                                            kernel.cells_lanes(c, i, &geo.h[0], hy, hz, &nodes)
+                                        };
+                                        for b in 0..LANES {
+                                            if (done.mask >> b) & 1 == 1 {
+                                                // An elastic or unmoved cell adds no plastic work.
+                                                let cell = c + b;
+                                                let s = StableStep {
+                                                    dt: done.dt[b],
+                                                    cell,
+                                                };
+                                                outcome.stable = outcome.stable.min(s);
+                                            } else {
+                                                scalar(i + b, c + b, &mut outcome, &mut work);
+                                            }
+                                        }
+                                        i += LANES;
+                                    }
+                                }
+                                for i in i..is.end {
+                                    scalar(i, first + (i - is.start), &mut outcome, &mut work);
+                                }
+                            },
+                        );
+                        partial[0] = work;
+                        outcome
+                    },
+                )
             })
             .reduce(|| CellOutcome::NONE, CellOutcome::combine);
         (outcome, ordered_sum(&self.scratch.cell_diag[..chunks])[0])

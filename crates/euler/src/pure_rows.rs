@@ -17,7 +17,7 @@ use crate::state::SPECIFIC;
 /// The vector of the kernels (cell and momentum sweeps). Four lanes measured as fast as
 /// eight (`f64x8`, the same bits) on a 2-core AVX-512 machine, and leave fewer faces of a
 /// row to the scalar kernel.
-pub(crate) type Lanes = wide::f64x4;
+pub(crate) type Lanes = coldspray_simd::F64x4;
 
 /// Lanes per vector.
 pub(crate) const LANES: usize = std::mem::size_of::<Lanes>() / std::mem::size_of::<f64>();
@@ -362,5 +362,23 @@ mod tests {
         for copper in [false, true] {
             assert_eq!(run(true, copper), run(false, copper), "copper {copper}");
         }
+    }
+
+    /// The vector kernels compiled for the baseline x86-64 (SSE2, `mul_add` a library
+    /// call) give the bits of the version chosen at run time on this processor (AVX2 + FMA
+    /// or AVX-512), on one thread and on two.
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        let on = |threads: usize, baseline: bool| -> String {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .start_handler(move |_| coldspray_simd::force_baseline_on_this_thread(baseline))
+                .build()
+                .unwrap();
+            pool.install(|| run(true, true))
+        };
+        let best = on(2, false);
+        assert_eq!(on(2, true), best, "{}", coldspray_simd::kernels());
+        assert_eq!(on(1, true), best);
     }
 }
