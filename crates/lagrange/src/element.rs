@@ -156,44 +156,18 @@ pub(crate) fn update(
     {
         trial
     } else {
-        let guess = cache.plastic_rate * dt;
-        let r = radial_return_warm(
-            &m.hardening,
-            trial,
-            g,
-            *st.eqps,
-            t,
-            dt,
-            &[],
-            &ReturnSettings::default(),
-            guess,
-        );
-        *st.yield_cache = YieldCache {
-            yield_stress: if r.iterations == 0 {
-                r.yield_stress
-            } else {
-                0.0
-            },
+        let mut flow = Flow {
+            eqps: *st.eqps,
             temperature: t,
-            plastic_rate: if dt > 0.0 {
-                r.plastic_increment / dt
-            } else {
-                0.0
-            },
+            plastic: st.energy.plastic,
+            cache,
         };
-        if r.plastic_increment > 0.0 {
-            *st.eqps += r.plastic_increment;
-            st.energy.plastic += r.plastic_work * mid_volume;
-            let heat = m.inelastic_heat_fraction * r.plastic_work / density;
-            *st.temperature = m.specific_heat.heat(t, heat).min(f64::MAX);
-            if !st.temperature.is_finite() {
-                return Err(LagrangeError::NonFinite {
-                    element,
-                    quantity: "temperature",
-                });
-            }
-        }
-        r.deviatoric_stress
+        let deviator = plastic_flow(m, element, trial, g, dt, mid_volume, density, &mut flow)?;
+        *st.eqps = flow.eqps;
+        *st.temperature = flow.temperature;
+        st.energy.plastic = flow.plastic;
+        *st.yield_cache = flow.cache;
+        deviator
     };
     let stress = SymTensor([
         deviator.0[0] - pressure,
@@ -255,6 +229,74 @@ pub(crate) fn update(
         });
     }
     Ok(dt_e)
+}
+
+/// The element state the return mapping advances.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Flow {
+    /// Equivalent plastic strain (–).
+    pub eqps: f64,
+    /// Temperature (K).
+    pub temperature: f64,
+    /// Cumulative plastic work (J).
+    pub plastic: f64,
+    /// The return mapping's memory.
+    pub cache: YieldCache,
+}
+
+/// The radial return of the trial deviator `trial` of an element that may flow, with its
+/// adiabatic heating: advances `flow` and returns the deviatoric stress (Pa).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn plastic_flow(
+    m: &Material,
+    element: usize,
+    trial: SymTensor,
+    g: f64,
+    dt: f64,
+    mid_volume: f64,
+    density: f64,
+    flow: &mut Flow,
+) -> Result<SymTensor, LagrangeError> {
+    let t = flow.temperature;
+    let guess = flow.cache.plastic_rate * dt;
+    let r = radial_return_warm(
+        &m.hardening,
+        trial,
+        g,
+        flow.eqps,
+        t,
+        dt,
+        &[],
+        &ReturnSettings::default(),
+        guess,
+    );
+    flow.cache = YieldCache {
+        yield_stress: if r.iterations == 0 {
+            r.yield_stress
+        } else {
+            0.0
+        },
+        temperature: t,
+        plastic_rate: if dt > 0.0 {
+            r.plastic_increment / dt
+        } else {
+            0.0
+        },
+    };
+    if r.plastic_increment > 0.0 {
+        flow.eqps += r.plastic_increment;
+        flow.plastic += r.plastic_work * mid_volume;
+        let heat = m.inelastic_heat_fraction * r.plastic_work / density;
+        flow.temperature = m.specific_heat.heat(t, heat).min(f64::MAX);
+        if !flow.temperature.is_finite() {
+            return Err(LagrangeError::NonFinite {
+                element,
+                quantity: "temperature",
+            });
+        }
+    }
+    Ok(r.deviatoric_stress)
 }
 
 #[inline]

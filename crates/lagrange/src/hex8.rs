@@ -23,7 +23,7 @@ pub const NATURAL: [[f64; 3]; 8] = [
 ];
 
 /// The six faces as local node indices (VTK hexahedron), for the characteristic length.
-const FACES: [[usize; 4]; 6] = [
+pub(crate) const FACES: [[usize; 4]; 6] = [
     [0, 3, 2, 1],
     [4, 5, 6, 7],
     [0, 1, 5, 4],
@@ -34,15 +34,15 @@ const FACES: [[usize; 4]; 6] = [
 
 /// One term `coef · (y_b z_c − y_c z_b)` of `b_ax`.
 #[derive(Clone, Copy, Debug)]
-struct Term {
-    b: usize,
-    c: usize,
-    coef: f64,
+pub(crate) struct Term {
+    pub b: usize,
+    pub c: usize,
+    pub coef: f64,
 }
 
 /// Nonzero `C_abc` with `b < c`, for each node `a` (nine per node).
-struct VolumeTable {
-    terms: [[Term; 9]; 8],
+pub(crate) struct VolumeTable {
+    pub terms: [[Term; 9]; 8],
 }
 
 /// `C_abc` evaluated exactly: for each permutation `(j, k, l)` of the directions the
@@ -81,7 +81,7 @@ fn volume_constant(a: usize, b: usize, c: usize) -> f64 {
     sum
 }
 
-static TABLE: LazyLock<VolumeTable> = LazyLock::new(|| {
+pub(crate) static TABLE: LazyLock<VolumeTable> = LazyLock::new(|| {
     let zero = Term {
         b: 0,
         c: 0,

@@ -16,6 +16,7 @@
 
 pub mod bulk_viscosity;
 pub mod element;
+mod element_lanes;
 pub mod energy;
 pub mod error;
 pub mod hex8;

@@ -24,7 +24,10 @@ use coldspray_material::{Material, SymTensor};
 use coldspray_mesh::HexMesh;
 use rayon::prelude::*;
 
-use crate::element::{self, Context, ElementEnergy, State, YieldCache};
+use coldspray_simd::dispatch;
+
+use crate::element::{Context, ElementEnergy, YieldCache};
+use crate::element_lanes::{self, Batch, Estimate, LANES};
 use crate::energy::Energies;
 use crate::error::LagrangeError;
 use crate::hex8::gradient;
@@ -131,6 +134,9 @@ pub struct Solid {
     yield_cache: Vec<YieldCache>,
     /// Internal forces of each element on its eight nodes (N).
     element_forces: Vec<[[f64; 3]; 8]>,
+    /// Whether the force pass runs [`LANES`] elements at a time (the same bits as one at a
+    /// time; `false` for the tests that compare them).
+    pub(crate) vector_kernels: bool,
     /// Stable step of each element at the last force pass (s).
     element_dt: Vec<f64>,
 
@@ -229,6 +235,7 @@ impl Solid {
             rotations: vec![IDENTITY; ne],
             yield_cache: vec![YieldCache::default(); ne],
             element_forces: vec![[[0.0; 3]; 8]; ne],
+            vector_kernels: true,
             element_dt: vec![0.0; ne],
             wall: None,
             surface_quads: boundary_quads.clone(),
@@ -334,26 +341,28 @@ impl Solid {
             reference: &self.reference_positions,
             dt: self.last_dt,
         };
+        const BATCH: usize = 16 * LANES;
+        let lanes = self.vector_kernels;
         let result = (
-            self.stress.par_iter_mut(),
-            self.eqps.par_iter_mut(),
-            self.temperatures.par_iter_mut(),
-            self.energies.par_iter_mut(),
-            self.volumes.par_iter_mut(),
-            self.hourglass.par_iter_mut(),
-            self.rotations.par_iter_mut(),
-            self.yield_cache.par_iter_mut(),
-            self.element_forces.par_iter_mut(),
-            self.element_dt.par_iter_mut(),
-            self.connectivity.par_iter(),
-            self.reference_volumes.par_iter(),
+            self.stress.par_chunks_mut(BATCH),
+            self.eqps.par_chunks_mut(BATCH),
+            self.temperatures.par_chunks_mut(BATCH),
+            self.energies.par_chunks_mut(BATCH),
+            self.volumes.par_chunks_mut(BATCH),
+            self.hourglass.par_chunks_mut(BATCH),
+            self.rotations.par_chunks_mut(BATCH),
+            self.yield_cache.par_chunks_mut(BATCH),
+            self.element_forces.par_chunks_mut(BATCH),
+            self.element_dt.par_chunks_mut(BATCH),
+            self.connectivity.par_chunks(BATCH),
+            self.reference_volumes.par_chunks(BATCH),
         )
             .into_par_iter()
-            .with_min_len(MIN_CHUNK)
+            .with_min_len(MIN_CHUNK / BATCH)
             .enumerate()
             .map(
                 |(
-                    e,
+                    ch,
                     (
                         stress,
                         eqps,
@@ -369,31 +378,44 @@ impl Solid {
                         v0,
                     ),
                 )| {
-                    let state = State {
-                        stress,
-                        eqps,
-                        temperature,
-                        energy,
-                        volume,
-                        hourglass,
-                        rotation,
-                        yield_cache,
-                        forces,
-                    };
-                    let dt = element::update(&ctx, e, conn, *v0, state)?;
-                    *dt_e = dt;
-                    Ok(StepEstimate { dt, element: e })
+                    dispatch(
+                        #[inline(always)]
+                        || {
+                            let mut out: Estimate = Ok((f64::INFINITY, usize::MAX));
+                            let width = if lanes { LANES } else { 1 };
+                            let mut at = 0;
+                            while at < conn.len() {
+                                let to = (at + width).min(conn.len());
+                                let batch = Batch {
+                                    stress: &mut stress[at..to],
+                                    eqps: &mut eqps[at..to],
+                                    temperature: &mut temperature[at..to],
+                                    energy: &mut energy[at..to],
+                                    volume: &mut volume[at..to],
+                                    hourglass: &mut hourglass[at..to],
+                                    rotation: &mut rotation[at..to],
+                                    yield_cache: &mut yield_cache[at..to],
+                                    forces: &mut forces[at..to],
+                                    dt: &mut dt_e[at..to],
+                                    connectivity: &conn[at..to],
+                                    reference_volume: &v0[at..to],
+                                };
+                                let first = ch * BATCH + at;
+                                let e = if lanes {
+                                    element_lanes::update(&ctx, first, batch)
+                                } else {
+                                    element_lanes::scalar_update(&ctx, first, batch)
+                                };
+                                out = combine(out, e);
+                                at = to;
+                            }
+                            out
+                        },
+                    )
                 },
             )
-            .reduce(
-                || {
-                    Ok(StepEstimate {
-                        dt: f64::INFINITY,
-                        element: usize::MAX,
-                    })
-                },
-                combine,
-            );
+            .reduce(|| Ok((f64::INFINITY, usize::MAX)), combine)
+            .map(|(dt, element)| StepEstimate { dt, element });
         let estimate = result?;
         let forces = &self.element_forces;
         let offsets = &self.adjacency_offsets;
@@ -808,10 +830,7 @@ fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// The error with the lowest element index, else the smallest step (lowest index on ties).
-fn combine(
-    a: Result<StepEstimate, LagrangeError>,
-    b: Result<StepEstimate, LagrangeError>,
-) -> Result<StepEstimate, LagrangeError> {
+fn combine(a: Estimate, b: Estimate) -> Estimate {
     match (a, b) {
         (Err(x), Err(y)) => Err(if error_element(&x) <= error_element(&y) {
             x
@@ -819,11 +838,7 @@ fn combine(
             y
         }),
         (Err(x), Ok(_)) | (Ok(_), Err(x)) => Err(x),
-        (Ok(p), Ok(q)) => Ok(if (q.dt, q.element) < (p.dt, p.element) {
-            q
-        } else {
-            p
-        }),
+        (Ok(p), Ok(q)) => Ok(if q < p { q } else { p }),
     }
 }
 

@@ -1,0 +1,526 @@
+//! The element kernel of [`crate::element`] over [`LANES`] elements at a time.
+//!
+//! Each lane does the operations of the scalar kernel ([`element::update`]) in the same
+//! order, with its branches turned into selects, so the results are the same numbers: the
+//! geometry (gradients on the current and mid-step geometry, velocity gradient), the
+//! Jaumann rotation, the elastic trial, the bulk viscosity, the nodal and hourglass forces
+//! and the stable step run on the lanes; the equation of state, the cube root of the
+//! hourglass scale and the return mapping of a lane that may flow run lane by lane through
+//! the scalar functions. A batch in which any lane meets an error (an inverted or
+//! non-finite element) writes nothing and is redone by the scalar kernel, which reports it.
+//! A batch of fewer than [`LANES`] elements fills its spare lanes with its last element and
+//! writes only its own.
+
+use coldspray_material::SymTensor;
+use coldspray_simd::F64x4;
+
+use crate::element::{self, Context, ElementEnergy, Flow, State, YieldCache};
+use crate::error::LagrangeError;
+use crate::hex8::TABLE;
+use crate::hourglass::BASE;
+use crate::settings::{HourglassForm, StressRate};
+use crate::stress_rate::Mat3;
+
+/// The lanes of the kernel.
+type L = F64x4;
+
+/// Elements per batch.
+pub(crate) const LANES: usize = 4;
+
+/// The state of the elements of one batch (lane `b` is element `first + b`).
+pub(crate) struct Batch<'a> {
+    pub stress: &'a mut [SymTensor],
+    pub eqps: &'a mut [f64],
+    pub temperature: &'a mut [f64],
+    pub energy: &'a mut [ElementEnergy],
+    pub volume: &'a mut [f64],
+    pub hourglass: &'a mut [[[f64; 3]; 4]],
+    pub rotation: &'a mut [Mat3],
+    pub yield_cache: &'a mut [YieldCache],
+    pub forces: &'a mut [[[f64; 3]; 8]],
+    pub dt: &'a mut [f64],
+    pub connectivity: &'a [[usize; 8]],
+    pub reference_volume: &'a [f64],
+}
+
+impl Batch<'_> {
+    fn len(&self) -> usize {
+        self.connectivity.len()
+    }
+
+    fn state(&mut self, b: usize) -> State<'_> {
+        State {
+            stress: &mut self.stress[b],
+            eqps: &mut self.eqps[b],
+            temperature: &mut self.temperature[b],
+            energy: &mut self.energy[b],
+            volume: &mut self.volume[b],
+            hourglass: &mut self.hourglass[b],
+            rotation: &mut self.rotation[b],
+            yield_cache: &mut self.yield_cache[b],
+            forces: &mut self.forces[b],
+        }
+    }
+}
+
+/// The smallest stable step of a batch and its element, or the error of its lowest
+/// element (as the body's reduction orders them).
+pub(crate) type Estimate = Result<(f64, usize), LagrangeError>;
+
+/// Advance the elements `first .. first + batch.len()` (at most [`LANES`]), write their
+/// forces and stable steps, and return the batch's estimate, as [`element::update`] does
+/// for each.
+#[inline(always)]
+pub(crate) fn update(ctx: &Context<'_>, first: usize, mut batch: Batch<'_>) -> Estimate {
+    debug_assert!(batch.len() <= LANES && batch.len() > 0);
+    if ctx.settings.stress_rate == StressRate::Jaumann {
+        if let Some(e) = lanes(ctx, first, &mut batch) {
+            return Ok(e);
+        }
+    }
+    scalar(ctx, first, &mut batch)
+}
+
+/// [`element::update`] on each element of the batch, one at a time.
+#[inline(always)]
+pub(crate) fn scalar_update(ctx: &Context<'_>, first: usize, mut batch: Batch<'_>) -> Estimate {
+    scalar(ctx, first, &mut batch)
+}
+
+/// The scalar kernel on each element of the batch.
+fn scalar(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Estimate {
+    let mut best: Estimate = Ok((f64::INFINITY, usize::MAX));
+    for b in 0..batch.len() {
+        let (conn, v0) = (batch.connectivity[b], batch.reference_volume[b]);
+        let r = element::update(ctx, first + b, &conn, v0, batch.state(b));
+        if let Ok(dt) = r {
+            batch.dt[b] = dt;
+        }
+        best = match (best, r) {
+            (Err(e), _) => Err(e),
+            (Ok(_), Err(e)) => Err(e),
+            (Ok(p), Ok(dt)) => Ok(if (dt, first + b) < p {
+                (dt, first + b)
+            } else {
+                p
+            }),
+        };
+    }
+    best
+}
+
+/// A symmetric tensor on the lanes, in [`SymTensor`]'s order `xx yy zz xy yz zx`.
+type Sym = [L; 6];
+
+#[inline(always)]
+fn trace(a: &Sym) -> L {
+    a[0] + a[1] + a[2]
+}
+
+#[inline(always)]
+fn deviator(a: &Sym) -> Sym {
+    let m = trace(a) / 3.0;
+    [a[0] - m, a[1] - m, a[2] - m, a[3], a[4], a[5]]
+}
+
+#[inline(always)]
+fn dot(a: &Sym, b: &Sym) -> L {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + (a[3] * b[3] + a[4] * b[4] + a[5] * b[5]) * 2.0
+}
+
+/// `a + k b`, each entry one fused multiply-add ([`SymTensor::add_scaled`]).
+#[inline(always)]
+fn add_scaled(a: &Sym, b: &Sym, k: L) -> Sym {
+    std::array::from_fn(|i| b[i].mul_add(k, a[i]))
+}
+
+/// [`crate::hex8::gradient`] on the lanes.
+#[inline(always)]
+fn gradient(x: &[[L; 3]; 8]) -> ([[L; 3]; 8], L) {
+    let table = &*TABLE;
+    let mut b = [[L::ZERO; 3]; 8];
+    for (a, ba) in b.iter_mut().enumerate() {
+        let mut s = [L::ZERO; 3];
+        for t in &table.terms[a] {
+            let (p, q) = (&x[t.b], &x[t.c]);
+            s[0] += (p[1] * q[2] - q[1] * p[2]) * t.coef;
+            s[1] += (p[2] * q[0] - q[2] * p[0]) * t.coef;
+            s[2] += (p[0] * q[1] - q[0] * p[1]) * t.coef;
+        }
+        *ba = s;
+    }
+    let mut v = L::ZERO;
+    for a in 0..8 {
+        v += x[a][0] * b[a][0];
+    }
+    (b, v)
+}
+
+/// [`crate::hex8::characteristic_length`] on the lanes.
+#[inline(always)]
+fn characteristic_length(x: &[[L; 3]; 8], volume: L) -> L {
+    const FACES: [[usize; 4]; 6] = crate::hex8::FACES;
+    let sub = |a: [L; 3], b: [L; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let mut a2max = L::ZERO;
+    for f in FACES {
+        let d1 = sub(x[f[2]], x[f[0]]);
+        let d2 = sub(x[f[3]], x[f[1]]);
+        let c = [
+            d1[1] * d2[2] - d1[2] * d2[1],
+            d1[2] * d2[0] - d1[0] * d2[2],
+            d1[0] * d2[1] - d1[1] * d2[0],
+        ];
+        a2max = a2max.max(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    }
+    volume / (a2max.sqrt() * 0.5)
+}
+
+/// `f` of each lane.
+#[inline(always)]
+fn each(x: L, f: impl Fn(usize, f64) -> f64) -> L {
+    let a = x.to_array();
+    L::from_fn(|b| f(b, a[b]))
+}
+
+/// The kernel on the lanes; `None` (nothing written) where a lane met an error.
+#[inline(always)]
+fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64, usize)> {
+    let n = batch.len();
+    let lane = |b: usize| b.min(n - 1);
+    let conn: [[usize; 8]; LANES] = std::array::from_fn(|b| batch.connectivity[lane(b)]);
+    let node = |field: &[[f64; 3]], a: usize, d: usize| L::from_fn(|b| field[conn[b][a]][d]);
+    let x: [[L; 3]; 8] =
+        std::array::from_fn(|a| std::array::from_fn(|d| node(ctx.positions, a, d)));
+    let v: [[L; 3]; 8] =
+        std::array::from_fn(|a| std::array::from_fn(|d| node(ctx.velocities, a, d)));
+    let per = |f: &dyn Fn(usize) -> f64| L::from_fn(|b| f(lane(b)));
+    let dt = ctx.dt;
+    let (b, volume) = gradient(&x);
+    let mut bad = !volume.simd_gt(0.0) | volume.abs().simd_eq(f64::INFINITY);
+
+    let mut l = [[L::ZERO; 3]; 3];
+    let mut mid_volume = volume;
+    if dt > 0.0 {
+        let xm: [[L; 3]; 8] = std::array::from_fn(|a| {
+            [
+                x[a][0] - v[a][0] * (0.5 * dt),
+                x[a][1] - v[a][1] * (0.5 * dt),
+                x[a][2] - v[a][2] * (0.5 * dt),
+            ]
+        });
+        let (bm, vm) = gradient(&xm);
+        bad |= !vm.simd_gt(0.0) | vm.abs().simd_eq(f64::INFINITY);
+        mid_volume = vm;
+        let inv = L::ONE / vm;
+        for a in 0..8 {
+            for i in 0..3 {
+                for j in 0..3 {
+                    l[i][j] += v[a][i] * bm[a][j] * inv;
+                }
+            }
+        }
+    }
+    let d: Sym = [
+        l[0][0],
+        l[1][1],
+        l[2][2],
+        (l[0][1] + l[1][0]) * 0.5,
+        (l[1][2] + l[2][1]) * 0.5,
+        (l[2][0] + l[0][2]) * 0.5,
+    ];
+    let spin = [
+        (l[0][1] - l[1][0]) * 0.5,
+        (l[1][2] - l[2][1]) * 0.5,
+        (l[2][0] - l[0][2]) * 0.5,
+    ];
+
+    let old: Sym = std::array::from_fn(|k| per(&|b| batch.stress[b].0[k]));
+    let rotated = jaumann(&old, spin, dt);
+
+    let m = ctx.material;
+    let g = ctx.shear_modulus;
+    let strain: Sym = d.map(|c| c * dt);
+    let trial = add_scaled(&deviator(&rotated), &deviator(&strain), L::splat(2.0 * g));
+    let v0 = per(&|b| batch.reference_volume[b]);
+    let ratio = v0 / volume;
+    let internal = per(&|b| batch.energy[b].internal);
+    let e_ref = internal / v0;
+    let e_ref = e_ref.to_array();
+    let pressure = each(ratio, |b, r| m.eos.pressure(r, e_ref[b]));
+    let density = ratio * m.density;
+
+    let t = per(&|b| batch.temperature[b]);
+    let q_trial2 = dot(&trial, &trial) * 1.5;
+    let cache_t = per(&|b| batch.yield_cache[b].temperature);
+    let cache_y = per(&|b| batch.yield_cache[b].yield_stress);
+    let elastic = t.simd_le(cache_t) & q_trial2.simd_le(cache_y * cache_y);
+    let mut deviator = trial;
+    let mut flows: [Option<Flow>; LANES] = [None; LANES];
+    let (mid_a, density_a) = (mid_volume.to_array(), density.to_array());
+    for (k, flow) in flows.iter_mut().enumerate().take(n) {
+        if elastic.0[k] || bad.0[k] {
+            continue;
+        }
+        let mut f = Flow {
+            eqps: batch.eqps[k],
+            temperature: t.0[k],
+            plastic: batch.energy[k].plastic,
+            cache: batch.yield_cache[k],
+        };
+        let tr = SymTensor(trial.map(|c| c.0[k]));
+        let s =
+            element::plastic_flow(m, first + k, tr, g, dt, mid_a[k], density_a[k], &mut f).ok()?;
+        for c in 0..6 {
+            deviator[c].0[k] = s.0[c];
+        }
+        *flow = Some(f);
+    }
+    let stress: Sym = [
+        deviator[0] - pressure,
+        deviator[1] - pressure,
+        deviator[2] - pressure,
+        deviator[3],
+        deviator[4],
+        deviator[5],
+    ];
+    for c in &stress {
+        bad |= c.abs().simd_eq(f64::INFINITY) | c.is_nan();
+    }
+    let sum = add_scaled(&old, &stress, L::ONE);
+    let internal = internal + dot(&sum, &strain) * 0.5 * mid_volume;
+
+    let ratio_a = ratio.to_array();
+    let bulk = each(ratio, |b, _| m.eos.tangent_bulk_modulus(ratio_a[b]));
+    let c = ((bulk + 4.0 / 3.0 * g) / density).sqrt();
+    let length = characteristic_length(&x, volume);
+    let rate = trace(&d);
+    let bv = &ctx.settings.bulk_viscosity;
+    let compress = rate.simd_lt(0.0);
+    let r = -rate;
+    let q = compress.select(
+        density * length * r * (c * bv.linear + length * (bv.quadratic * bv.quadratic) * r),
+        L::ZERO,
+    );
+    let bulk_work = q * rate * dt * mid_volume;
+
+    let (sxx, syy, szz) = (stress[0] - q, stress[1] - q, stress[2] - q);
+    let s = &stress;
+    let mut forces = [[L::ZERO; 3]; 8];
+    let mut norm2 = L::ZERO;
+    for a in 0..8 {
+        let ba = b[a];
+        forces[a] = [
+            sxx * ba[0] + s[3] * ba[1] + s[5] * ba[2],
+            s[3] * ba[0] + syy * ba[1] + s[4] * ba[2],
+            s[5] * ba[0] + s[4] * ba[1] + szz * ba[2],
+        ];
+        norm2 += ba[0] * ba[0] + ba[1] * ba[1] + ba[2] * ba[2];
+    }
+    let hg = &ctx.settings.hourglass;
+    let mut hg_state: [[L; 3]; 4] =
+        std::array::from_fn(|al| std::array::from_fn(|i| per(&|b| batch.hourglass[b][al][i])));
+    let mut hg_work = L::ZERO;
+    if hg.coefficient > 0.0 {
+        // Shape vectors (`hourglass::shape_vectors`).
+        let inv_v = L::ONE / volume;
+        let mut gamma = BASE.map(|row| row.map(L::splat));
+        for (alpha, ga) in gamma.iter_mut().enumerate() {
+            let mut h = [L::ZERO; 3];
+            for a in 0..8 {
+                for i in 0..3 {
+                    h[i] += x[a][i] * BASE[alpha][a];
+                }
+            }
+            for i in 0..3 {
+                h[i] *= inv_v;
+            }
+            for a in 0..8 {
+                ga[a] -= h[0] * b[a][0] + h[1] * b[a][1] + h[2] * b[a][2];
+            }
+        }
+        // Generalised forces (`hourglass::add_forces`).
+        let kappa = hg.coefficient;
+        let mut qdot = [[L::ZERO; 3]; 4];
+        for alpha in 0..4 {
+            for a in 0..8 {
+                for i in 0..3 {
+                    qdot[alpha][i] += gamma[alpha][a] * v[a][i];
+                }
+            }
+        }
+        let qg = match hg.form {
+            HourglassForm::Viscous => {
+                let cb = volume.map(f64::cbrt);
+                let ah = density * c * kappa * (cb * cb) / 4.0;
+                let mut q = [[L::ZERO; 3]; 4];
+                for alpha in 0..4 {
+                    for i in 0..3 {
+                        q[alpha][i] = ah * qdot[alpha][i];
+                        hg_work += q[alpha][i] * qdot[alpha][i] * dt;
+                    }
+                }
+                q
+            }
+            HourglassForm::Stiffness => {
+                let k = L::splat(0.5 * kappa * ctx.dilatational_modulus) * norm2 / volume;
+                for alpha in 0..4 {
+                    for i in 0..3 {
+                        let old = hg_state[alpha][i];
+                        let new = old + k * qdot[alpha][i] * dt;
+                        hg_state[alpha][i] = new;
+                        hg_work += (old + new) * 0.5 * qdot[alpha][i] * dt;
+                    }
+                }
+                hg_state
+            }
+        };
+        for a in 0..8 {
+            for i in 0..3 {
+                let mut f = L::ZERO;
+                for alpha in 0..4 {
+                    f += qg[alpha][i] * gamma[alpha][a];
+                }
+                forces[a][i] += f;
+            }
+        }
+    }
+    let qv = compress.select(
+        c * bv.linear - length * (bv.quadratic * bv.quadratic) * rate,
+        L::ZERO,
+    );
+    let dt_e = length / (qv + (qv * qv + c * c).sqrt());
+    bad |= dt_e.abs().simd_eq(f64::INFINITY) | dt_e.is_nan();
+    bad |= q.abs().simd_eq(f64::INFINITY) | q.is_nan();
+    if bad.0[..n].iter().any(|&x| x) {
+        return None;
+    }
+
+    // Write the batch's own lanes.
+    let mut best = (f64::INFINITY, usize::MAX);
+    for k in 0..n {
+        batch.stress[k] = SymTensor(stress.map(|c| c.0[k]));
+        batch.volume[k] = volume.0[k];
+        let e = &mut batch.energy[k];
+        e.internal = internal.0[k];
+        e.bulk_viscosity -= bulk_work.0[k];
+        if hg.coefficient > 0.0 {
+            e.hourglass += hg_work.0[k];
+        }
+        if let Some(f) = flows[k] {
+            batch.eqps[k] = f.eqps;
+            batch.temperature[k] = f.temperature;
+            e.plastic = f.plastic;
+            batch.yield_cache[k] = f.cache;
+        }
+        if hg.coefficient > 0.0 && hg.form == HourglassForm::Stiffness {
+            batch.hourglass[k] = hg_state.map(|r| r.map(|c| c.0[k]));
+        }
+        batch.forces[k] = forces.map(|f| f.map(|c| c.0[k]));
+        batch.dt[k] = dt_e.0[k];
+        if (dt_e.0[k], first + k) < best {
+            best = (dt_e.0[k], first + k);
+        }
+    }
+    Some(best)
+}
+
+/// [`crate::stress_rate::jaumann`] on the lanes.
+#[inline(always)]
+fn jaumann(s: &Sym, w: [L; 3], dt: f64) -> Sym {
+    let h = 0.5 * dt;
+    let (axy, ayz, azx) = (w[0] * h, w[1] * h, w[2] * h);
+    let still = axy.simd_eq(0.0) & ayz.simd_eq(0.0) & azx.simd_eq(0.0);
+    let z = L::ZERO;
+    let a = [[z, axy, -azx], [-axy, z, ayz], [azx, -ayz, z]];
+    let k = L::splat(2.0) / (L::ONE + axy * axy + ayz * ayz + azx * azx);
+    let mut q = [[L::ONE, z, z], [z, L::ONE, z], [z, z, L::ONE]];
+    for i in 0..3 {
+        for j in 0..3 {
+            let a2 = a[i][0] * a[0][j] + a[i][1] * a[1][j] + a[i][2] * a[2][j];
+            q[i][j] += k * (a[i][j] + a2);
+        }
+    }
+    let r = q;
+    let [xx, yy, zz, xy, yz, zx] = *s;
+    let m = [[xx, xy, zx], [xy, yy, yz], [zx, yz, zz]];
+    let mut rs = [[z; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            rs[i][j] = r[i][0] * m[0][j] + r[i][1] * m[1][j] + r[i][2] * m[2][j];
+        }
+    }
+    let e = |i: usize, j: usize| rs[i][0] * r[j][0] + rs[i][1] * r[j][1] + rs[i][2] * r[j][2];
+    let rotated = [e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(1, 2), e(2, 0)];
+    std::array::from_fn(|c| still.select(s[c], rotated[c]))
+}
+
+#[cfg(test)]
+mod tests {
+    use coldspray_material::library;
+    use coldspray_mesh::HexMesh;
+
+    use crate::settings::{Hourglass, HourglassForm, SolverSettings};
+    use crate::solid::Solid;
+
+    /// A 5 × 5 × 3 copper block (75 elements: a batch of 64, then two of four and one of
+    /// three) with every node moved at random, compressed, sheared and shaken until nearly
+    /// every element flows plastically; the whole state as text after `steps` steps (equal
+    /// text, equal bits).
+    fn run(lanes: bool, form: HourglassForm, threads: usize) -> (String, usize) {
+        let h = 1e-5;
+        let mut mesh = HexMesh::block([5, 5, 3], [5.0 * h, 5.0 * h, 3.0 * h]);
+        // A seeded linear congruential generator: the same mesh every run.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut random = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for x in &mut mesh.nodes {
+            for c in x.iter_mut() {
+                *c += 0.25 * h * random();
+            }
+        }
+        let settings = SolverSettings {
+            hourglass: Hourglass {
+                form,
+                ..Hourglass::default()
+            },
+            ..SolverSettings::default()
+        };
+        let mut s = Solid::new(&mesh, library::get("copper").unwrap(), settings).unwrap();
+        s.vector_kernels = lanes;
+        let rate = 2e5;
+        let kicks: Vec<[f64; 3]> = (0..mesh.nodes.len())
+            .map(|_| [random(), random(), random()])
+            .collect();
+        for ((v, x), k) in s.velocities_mut().iter_mut().zip(&mesh.nodes).zip(&kicks) {
+            *v = [
+                0.5 * rate * x[0] + 0.3 * rate * x[2] + 4.0 * k[0],
+                0.5 * rate * x[1] + 4.0 * k[1],
+                -rate * x[2] + 4.0 * k[2],
+            ];
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            for _ in 0..40 {
+                let dt = 0.8 * s.compute_forces().unwrap().dt;
+                s.advance(dt).unwrap();
+            }
+        });
+        let plastic = s.element_eqps().iter().filter(|&&e| e > 0.0).count();
+        (format!("{:?}", s.state()), plastic)
+    }
+
+    #[test]
+    fn batched_elements_give_the_scalar_bits_on_a_distorted_flowing_block() {
+        for form in [HourglassForm::Viscous, HourglassForm::Stiffness] {
+            let (scalar, plastic) = run(false, form, 1);
+            assert!(plastic >= 60, "{plastic} of 75 elements flow");
+            assert_eq!(run(true, form, 2), (scalar.clone(), plastic), "{form:?}");
+            assert_eq!(run(true, form, 1).0, scalar, "{form:?}, one thread");
+        }
+    }
+}
