@@ -10,7 +10,7 @@
 
 use rayon::prelude::*;
 
-use coldspray_simd::dispatch;
+use coldspray_simd::{dispatch, from_fn};
 
 use crate::par::{Shared, chunked_sum_present};
 use crate::pure_rows::{LANES, Lanes, ld, van_leer};
@@ -285,8 +285,8 @@ impl EulerSolver {
                             let mut nijk = first.start;
                             nijk[d] = l;
                             let c8 = geo.cell([nijk[0] - 1, nijk[1] - 1, nijk[2] - 1]);
-                            let g_lo = Lanes::from_array(std::array::from_fn(|b| group[b].g_lo));
-                            let g_hi = Lanes::from_array(std::array::from_fn(|b| group[b].g_hi));
+                            let g_lo = Lanes::from_fn(|b| group[b].g_lo);
+                            let g_hi = Lanes::from_fn(|b| group[b].g_hi);
                             let n = nb + l * sn;
                             let Some(mass) = lanes.mass(n, c8, g_lo, g_hi) else {
                                 return false;
@@ -294,10 +294,8 @@ impl EulerSolver {
                             // The upwind velocities of the face below, if every line has one.
                             let w_lo = if group.iter().all(|g| g.w_prev.is_some()) {
                                 let w: [[f64; 3]; LANES] =
-                                    std::array::from_fn(|b| group[b].w_prev.unwrap_or_default());
-                                std::array::from_fn(|i| {
-                                    Lanes::from_array(std::array::from_fn(|b| w[b][i]))
-                                })
+                                    from_fn(|b| group[b].w_prev.unwrap_or_default());
+                                from_fn(|i| Lanes::from_fn(|b| w[b][i]))
                             } else {
                                 lanes.upwind(nb, l - 1, g_lo)
                             };
@@ -444,7 +442,7 @@ impl MomentumLanes<'_> {
     #[inline(always)]
     fn vel(&self, n: usize, i: usize) -> Lanes {
         let v = &self.vel[n..n + LANES];
-        Lanes::from_array(std::array::from_fn(|b| v[b][i]))
+        Lanes::from_fn(|b| v[b][i])
     }
 
     /// Nodal mass flux `Σ_rows (F_lo + F_hi) / 8` through control-volume face `e` of the
@@ -492,7 +490,7 @@ impl MomentumLanes<'_> {
             scalar(self.xs, e + 1),
         );
         let moving = off.simd_ne(0.0);
-        std::array::from_fn(|i| {
+        from_fn(|i| {
             let pv = |k: usize| up.select(self.vel(at(k), i), self.vel(at(k + 1), i));
             let (ql, c, qr) = (pv(e - 1), pv(e), pv(e + 1));
             let s = both.select(
@@ -558,7 +556,7 @@ impl MomentumLanes<'_> {
         (w_lo, w_hi): (&[Lanes; 3], &[Lanes; 3]),
     ) -> [Lanes; 3] {
         let m0 = ld(self.m_old, n);
-        std::array::from_fn(|i| {
+        from_fn(|i| {
             let p = (m0 * self.vel(n, i) + g_lo * w_lo[i]) - g_hi * w_hi[i];
             p / mass
         })

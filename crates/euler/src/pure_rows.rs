@@ -121,7 +121,7 @@ pub(crate) fn faces_lanes(
     let corner = |o: usize| -> Lanes {
         let nb = row.n0 + x + o;
         let u = &inp.uvel[nb..nb + LANES];
-        Lanes::from_array(std::array::from_fn(|b| u[b][inp.d]))
+        Lanes::from_fn(|b| u[b][inp.d])
     };
     let u = (((corner(0) + corner(inp.s1)) + corner(inp.s2)) + corner(inp.s1 + inp.s2)) * 0.25;
     let area = row.area_x.at(x) * row.area;

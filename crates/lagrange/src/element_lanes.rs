@@ -12,7 +12,7 @@
 //! writes only its own.
 
 use coldspray_material::SymTensor;
-use coldspray_simd::F64x4;
+use coldspray_simd::{F64x4, from_fn};
 
 use crate::element::{self, Context, ElementEnergy, Flow, State, YieldCache};
 use crate::error::LagrangeError;
@@ -131,7 +131,7 @@ fn dot(a: &Sym, b: &Sym) -> L {
 /// `a + k b`, each entry one fused multiply-add ([`SymTensor::add_scaled`]).
 #[inline(always)]
 fn add_scaled(a: &Sym, b: &Sym, k: L) -> Sym {
-    std::array::from_fn(|i| b[i].mul_add(k, a[i]))
+    from_fn(|i| b[i].mul_add(k, a[i]))
 }
 
 /// [`crate::hex8::gradient`] on the lanes.
@@ -175,6 +175,12 @@ fn characteristic_length(x: &[[L; 3]; 8], volume: L) -> L {
     volume / (a2max.sqrt() * 0.5)
 }
 
+/// Lane `b` from `f` of the batch's element `b` (its last for a spare lane).
+#[inline(always)]
+fn per(n: usize, f: impl Fn(usize) -> f64) -> L {
+    L::from_fn(|b| f(b.min(n - 1)))
+}
+
 /// `f` of each lane.
 #[inline(always)]
 fn each(x: L, f: impl Fn(usize, f64) -> f64) -> L {
@@ -187,13 +193,10 @@ fn each(x: L, f: impl Fn(usize, f64) -> f64) -> L {
 fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64, usize)> {
     let n = batch.len();
     let lane = |b: usize| b.min(n - 1);
-    let conn: [[usize; 8]; LANES] = std::array::from_fn(|b| batch.connectivity[lane(b)]);
+    let conn: [[usize; 8]; LANES] = from_fn(|b| batch.connectivity[lane(b)]);
     let node = |field: &[[f64; 3]], a: usize, d: usize| L::from_fn(|b| field[conn[b][a]][d]);
-    let x: [[L; 3]; 8] =
-        std::array::from_fn(|a| std::array::from_fn(|d| node(ctx.positions, a, d)));
-    let v: [[L; 3]; 8] =
-        std::array::from_fn(|a| std::array::from_fn(|d| node(ctx.velocities, a, d)));
-    let per = |f: &dyn Fn(usize) -> f64| L::from_fn(|b| f(lane(b)));
+    let x: [[L; 3]; 8] = from_fn(|a| from_fn(|d| node(ctx.positions, a, d)));
+    let v: [[L; 3]; 8] = from_fn(|a| from_fn(|d| node(ctx.velocities, a, d)));
     let dt = ctx.dt;
     let (b, volume) = gradient(&x);
     let mut bad = !volume.simd_gt(0.0) | volume.abs().simd_eq(f64::INFINITY);
@@ -201,7 +204,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     let mut l = [[L::ZERO; 3]; 3];
     let mut mid_volume = volume;
     if dt > 0.0 {
-        let xm: [[L; 3]; 8] = std::array::from_fn(|a| {
+        let xm: [[L; 3]; 8] = from_fn(|a| {
             [
                 x[a][0] - v[a][0] * (0.5 * dt),
                 x[a][1] - v[a][1] * (0.5 * dt),
@@ -234,25 +237,25 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
         (l[2][0] - l[0][2]) * 0.5,
     ];
 
-    let old: Sym = std::array::from_fn(|k| per(&|b| batch.stress[b].0[k]));
+    let old: Sym = from_fn(|k| per(n, |b| batch.stress[b].0[k]));
     let rotated = jaumann(&old, spin, dt);
 
     let m = ctx.material;
     let g = ctx.shear_modulus;
-    let strain: Sym = d.map(|c| c * dt);
+    let strain: Sym = from_fn(|i| d[i] * dt);
     let trial = add_scaled(&deviator(&rotated), &deviator(&strain), L::splat(2.0 * g));
-    let v0 = per(&|b| batch.reference_volume[b]);
+    let v0 = per(n, |b| batch.reference_volume[b]);
     let ratio = v0 / volume;
-    let internal = per(&|b| batch.energy[b].internal);
+    let internal = per(n, |b| batch.energy[b].internal);
     let e_ref = internal / v0;
     let e_ref = e_ref.to_array();
     let pressure = each(ratio, |b, r| m.eos.pressure(r, e_ref[b]));
     let density = ratio * m.density;
 
-    let t = per(&|b| batch.temperature[b]);
+    let t = per(n, |b| batch.temperature[b]);
     let q_trial2 = dot(&trial, &trial) * 1.5;
-    let cache_t = per(&|b| batch.yield_cache[b].temperature);
-    let cache_y = per(&|b| batch.yield_cache[b].yield_stress);
+    let cache_t = per(n, |b| batch.yield_cache[b].temperature);
+    let cache_y = per(n, |b| batch.yield_cache[b].yield_stress);
     let elastic = t.simd_le(cache_t) & q_trial2.simd_le(cache_y * cache_y);
     let mut deviator = trial;
     let mut flows: [Option<Flow>; LANES] = [None; LANES];
@@ -267,7 +270,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
             plastic: batch.energy[k].plastic,
             cache: batch.yield_cache[k],
         };
-        let tr = SymTensor(trial.map(|c| c.0[k]));
+        let tr = SymTensor(from_fn(|c| trial[c].0[k]));
         let s =
             element::plastic_flow(m, first + k, tr, g, dt, mid_a[k], density_a[k], &mut f).ok()?;
         for c in 0..6 {
@@ -318,12 +321,12 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     }
     let hg = &ctx.settings.hourglass;
     let mut hg_state: [[L; 3]; 4] =
-        std::array::from_fn(|al| std::array::from_fn(|i| per(&|b| batch.hourglass[b][al][i])));
+        from_fn(|al| from_fn(|i| per(n, |b| batch.hourglass[b][al][i])));
     let mut hg_work = L::ZERO;
     if hg.coefficient > 0.0 {
         // Shape vectors (`hourglass::shape_vectors`).
         let inv_v = L::ONE / volume;
-        let mut gamma = BASE.map(|row| row.map(L::splat));
+        let mut gamma: [[L; 8]; 4] = from_fn(|al| from_fn(|a| L::splat(BASE[al][a])));
         for (alpha, ga) in gamma.iter_mut().enumerate() {
             let mut h = [L::ZERO; 3];
             for a in 0..8 {
@@ -398,7 +401,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     // Write the batch's own lanes.
     let mut best = (f64::INFINITY, usize::MAX);
     for k in 0..n {
-        batch.stress[k] = SymTensor(stress.map(|c| c.0[k]));
+        batch.stress[k] = SymTensor(from_fn(|c| stress[c].0[k]));
         batch.volume[k] = volume.0[k];
         let e = &mut batch.energy[k];
         e.internal = internal.0[k];
@@ -413,9 +416,9 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
             batch.yield_cache[k] = f.cache;
         }
         if hg.coefficient > 0.0 && hg.form == HourglassForm::Stiffness {
-            batch.hourglass[k] = hg_state.map(|r| r.map(|c| c.0[k]));
+            batch.hourglass[k] = from_fn(|al| from_fn(|i| hg_state[al][i].0[k]));
         }
-        batch.forces[k] = forces.map(|f| f.map(|c| c.0[k]));
+        batch.forces[k] = from_fn(|a| from_fn(|i| forces[a][i].0[k]));
         batch.dt[k] = dt_e.0[k];
         if (dt_e.0[k], first + k) < best {
             best = (dt_e.0[k], first + k);
@@ -451,7 +454,7 @@ fn jaumann(s: &Sym, w: [L; 3], dt: f64) -> Sym {
     }
     let e = |i: usize, j: usize| rs[i][0] * r[j][0] + rs[i][1] * r[j][1] + rs[i][2] * r[j][2];
     let rotated = [e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(1, 2), e(2, 0)];
-    std::array::from_fn(|c| still.select(s[c], rotated[c]))
+    from_fn(|c| still.select(s[c], rotated[c]))
 }
 
 #[cfg(test)]
@@ -472,7 +475,9 @@ mod tests {
         // A seeded linear congruential generator: the same mesh every run.
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut random = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for x in &mut mesh.nodes {

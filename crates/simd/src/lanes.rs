@@ -5,7 +5,6 @@
 //! instruction set (see [`crate::dispatch`]), where the compiler turns the lane loops into
 //! vector instructions.
 
-use std::array::from_fn;
 use std::ops::{
     Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, Div, DivAssign, Mul, MulAssign, Neg,
     Not, Sub, SubAssign,
@@ -25,6 +24,19 @@ pub type F64x8 = F64x<8>;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(transparent)]
 pub struct Mask<const N: usize>(pub [bool; N]);
+
+/// [`std::array::from_fn`], always inlined: the array `[f(0), f(1), ...]` (`M > 0`). The
+/// standard one may be left a call, compiled for the baseline instruction set outside
+/// [`crate::dispatch`], where a kernel builds arrays of lanes.
+#[inline(always)]
+pub fn from_fn<T: Copy, const M: usize>(mut f: impl FnMut(usize) -> T) -> [T; M] {
+    assert!(M > 0, "from_fn builds a non-empty array");
+    let mut r = [f(0); M];
+    for (i, x) in r.iter_mut().enumerate().skip(1) {
+        *x = f(i);
+    }
+    r
+}
 
 impl<const N: usize> F64x<N> {
     /// Every lane 0.
@@ -46,8 +58,12 @@ impl<const N: usize> F64x<N> {
 
     /// Lane `i` from `f(i)`.
     #[inline(always)]
-    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        Self(from_fn(f))
+    pub fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        let mut r = [0.0; N];
+        for (i, x) in r.iter_mut().enumerate() {
+            *x = f(i);
+        }
+        Self(r)
     }
 
     /// `N` consecutive entries of `s` from `i`.
@@ -76,24 +92,38 @@ impl<const N: usize> F64x<N> {
 
     /// `f` of each lane.
     #[inline(always)]
-    pub fn map(self, mut f: impl FnMut(f64) -> f64) -> Self {
-        Self(from_fn(|i| f(self.0[i])))
+    pub fn map(mut self, mut f: impl FnMut(f64) -> f64) -> Self {
+        for x in &mut self.0 {
+            *x = f(*x);
+        }
+        self
     }
 
     #[inline(always)]
-    fn zip(self, o: Self, mut f: impl FnMut(f64, f64) -> f64) -> Self {
-        Self(from_fn(|i| f(self.0[i], o.0[i])))
+    fn zip(mut self, o: Self, mut f: impl FnMut(f64, f64) -> f64) -> Self {
+        for i in 0..N {
+            self.0[i] = f(self.0[i], o.0[i]);
+        }
+        self
     }
 
     #[inline(always)]
     fn cmp(self, o: Self, mut f: impl FnMut(f64, f64) -> bool) -> Mask<N> {
-        Mask(from_fn(|i| f(self.0[i], o.0[i])))
+        let mut m = [false; N];
+        for (i, x) in m.iter_mut().enumerate() {
+            *x = f(self.0[i], o.0[i]);
+        }
+        Mask(m)
     }
 
     /// `self · a + b` with one rounding ([`f64::mul_add`]: one instruction under FMA).
     #[inline(always)]
     pub fn mul_add(self, a: Self, b: Self) -> Self {
-        Self(from_fn(|i| self.0[i].mul_add(a.0[i], b.0[i])))
+        let mut r = self;
+        for i in 0..N {
+            r.0[i] = self.0[i].mul_add(a.0[i], b.0[i]);
+        }
+        r
     }
 
     /// Square root of each lane (correctly rounded).
@@ -189,7 +219,13 @@ impl<const N: usize> Mask<N> {
     /// `a`'s lane where the mask is set, `b`'s elsewhere.
     #[inline(always)]
     pub fn select(self, a: F64x<N>, b: F64x<N>) -> F64x<N> {
-        F64x(from_fn(|i| if self.0[i] { a.0[i] } else { b.0[i] }))
+        let mut r = b;
+        for i in 0..N {
+            if self.0[i] {
+                r.0[i] = a.0[i];
+            }
+        }
+        r
     }
 
     /// Bit `i` set where lane `i` is.
@@ -279,7 +315,11 @@ impl<const N: usize> BitAnd for Mask<N> {
     type Output = Self;
     #[inline(always)]
     fn bitand(self, o: Self) -> Self {
-        Self(from_fn(|i| self.0[i] & o.0[i]))
+        let mut r = self;
+        for i in 0..N {
+            r.0[i] &= o.0[i];
+        }
+        r
     }
 }
 
@@ -287,7 +327,11 @@ impl<const N: usize> BitOr for Mask<N> {
     type Output = Self;
     #[inline(always)]
     fn bitor(self, o: Self) -> Self {
-        Self(from_fn(|i| self.0[i] | o.0[i]))
+        let mut r = self;
+        for i in 0..N {
+            r.0[i] |= o.0[i];
+        }
+        r
     }
 }
 
@@ -309,7 +353,11 @@ impl<const N: usize> Not for Mask<N> {
     type Output = Self;
     #[inline(always)]
     fn not(self) -> Self {
-        Self(self.0.map(|b| !b))
+        let mut r = self;
+        for b in &mut r.0 {
+            *b = !*b;
+        }
+        r
     }
 }
 

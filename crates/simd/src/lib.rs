@@ -13,4 +13,4 @@ mod dispatch;
 mod lanes;
 
 pub use dispatch::{dispatch, force_baseline_on_this_thread, kernels};
-pub use lanes::{F64x, F64x4, F64x8, Mask};
+pub use lanes::{F64x, F64x4, F64x8, Mask, from_fn};

@@ -14,7 +14,7 @@
 //! cell, a trial stress above the floor, a state the scalar update would reject) is left
 //! untouched, for the scalar update.
 
-use std::array::from_fn;
+use coldspray_simd::from_fn;
 
 use coldspray_mesh::hourglass::viscous_coefficient;
 
@@ -29,14 +29,14 @@ use crate::pure_rows::{LANES, Lanes, ld};
 #[inline(always)]
 unsafe fn rd(f: Shared<f64>, c: usize) -> Lanes {
     // SAFETY: the caller's contract.
-    Lanes::from_array(from_fn(|b| unsafe { f.read(c + b) }))
+    Lanes::from_fn(|b| unsafe { f.read(c + b) })
 }
 
 /// A scalar function applied lane by lane.
 #[inline(always)]
 fn each(x: Lanes, f: impl Fn(f64) -> f64) -> Lanes {
     let a = x.to_array();
-    Lanes::from_array(from_fn(|b| f(a[b])))
+    Lanes::from_fn(|b| f(a[b]))
 }
 
 /// `a : b` of two symmetric tensors in Voigt order, as [`coldspray_material::SymTensor::dot`].
@@ -77,9 +77,8 @@ impl StressKernel<'_> {
             self.dt,
         );
         // Corner velocities by component and corner, as `NodeRows::corners`.
-        let v: [[Lanes; 8]; 3] = from_fn(|d| {
-            from_fn(|a| Lanes::from_array(from_fn(|b| nodes.0[a >> 1][i + b + (a & 1)][d])))
-        });
+        let v: [[Lanes; 8]; 3] =
+            from_fn(|d| from_fn(|a| Lanes::from_fn(|b| nodes.0[a >> 1][i + b + (a & 1)][d])));
         let h = [ld(hx, i), Lanes::splat(hy), Lanes::splat(hz)];
         let v_cell = h[0] * h[1] * h[2];
         // SAFETY (all reads and writes below): the caller's contract.
@@ -106,7 +105,7 @@ impl StressKernel<'_> {
         let rho = unsafe { rd(f.rho, c) };
         let eps = st.cutoff_fraction;
         let vm = phi * v_cell;
-        let void = Lanes::from_array(from_fn(|b| self.void_frac[c + b])) * v_cell;
+        let void = Lanes::from_fn(|b| self.void_frac[c + b]) * v_cell;
         // The cells this kernel covers: filled (no void share, so `r = jac`), not inverted.
         let base = phi.simd_gt(0.0)
             & phi.simd_ge(eps)
@@ -197,7 +196,7 @@ impl StressKernel<'_> {
         let ratio = rho_new / mat.density;
         let energy = e_pred * mat.density;
         let (ra, ea) = (ratio.to_array(), energy.to_array());
-        let p_new = Lanes::from_array(from_fn(|b| mat.eos.pressure(ra[b], ea[b])));
+        let p_new = Lanes::from_fn(|b| mat.eos.pressure(ra[b], ea[b]));
         let e_new = e_old + (dw_dev - ((p_old + p_new) * 0.5 + q) * ev) / rho_mid;
         let finite = |x: Lanes| x.abs().simd_lt(f64::INFINITY);
         let accepted =
@@ -279,7 +278,7 @@ pub(super) unsafe fn forces_lanes(
     let rho = ld(&f.density, c);
     let ratio = (rho / mat.density).to_array();
     let energy = (ld(&f.energy, c) * mat.density).to_array();
-    let p = Lanes::from_array(from_fn(|b| mat.eos.pressure(ratio[b], energy[b])));
+    let p = Lanes::from_fn(|b| mat.eos.pressure(ratio[b], energy[b]));
     let p = active.select(p, Lanes::ZERO);
     let q = ld(inp.viscous_pressure, c);
     let sig: [Lanes; 6] = from_fn(|k| {
@@ -306,7 +305,7 @@ pub(super) unsafe fn forces_lanes(
             let g = super::hourglass_vector(a);
             for (r, hr) in h.iter_mut().enumerate() {
                 let node = nodes.0[a >> 1];
-                let vel = Lanes::from_array(from_fn(|b| node[i + b + (a & 1)][r]));
+                let vel = Lanes::from_fn(|b| node[i + b + (a & 1)][r]);
                 for al in 0..4 {
                     hr[al] += vel * g[al];
                 }
