@@ -343,6 +343,24 @@ pub struct Solver {
     /// time (–), default 0.05.
     #[serde(default = "default_max_energy_error")]
     pub max_energy_error: f64,
+    /// Multi-rate time stepping of an impact (default `auto`): the particle takes substeps
+    /// inside the substrate's step; `off` steps both at the smaller stable step.
+    #[serde(default)]
+    pub subcycling: Subcycling,
+}
+
+/// Multi-rate time stepping ([`Solver::subcycling`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Subcycling {
+    /// The substrate takes its own stable step and the particle as many substeps inside it
+    /// as its stable step needs.
+    #[default]
+    #[serde(alias = "Auto")]
+    Auto,
+    /// One common step, the smaller of the two stable steps.
+    #[serde(alias = "Off")]
+    Off,
 }
 
 fn default_cfl() -> f64 {
@@ -366,6 +384,7 @@ impl Default for Solver {
             bulk_viscosity: BulkViscosity::default(),
             min_dt_fraction: default_min_dt_fraction(),
             max_energy_error: default_max_energy_error(),
+            subcycling: Subcycling::default(),
         }
     }
 }

@@ -42,8 +42,10 @@ use coldspray_lagrange::SolidState;
 pub const MAGIC: &[u8; 8] = b"CSPRAYCK";
 
 /// Version of the layout; a file of another version is refused. 2: the substrate's cells
-/// carry their tensile-failure flags, and the case its substrate numerics.
-pub const FORMAT_VERSION: u32 = 2;
+/// carry their tensile-failure flags, and the case its substrate numerics. 3: the model
+/// carries the history of its multi-rate stepping (the substrate's previous velocities,
+/// the impulses in flight) and the coupling step its stable steps.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The two alternating checkpoint files of an output folder.
 pub const FILES: [&str; 2] = ["checkpoint_A.bin", "checkpoint_B.bin"];

@@ -514,7 +514,12 @@ impl ImpactHeat {
         let grid = substrate.grid();
         let cells = substrate.cells();
         self.pairs.clear();
-        for v in coupling.points().filter(|v| v.active) {
+        // A point that slid out of contact in an earlier substep of the step still brings
+        // its friction heat.
+        for v in coupling
+            .points()
+            .filter(|v| v.active || v.friction_heat > 0.0)
+        {
             let Some(loc) = CellLocation::find(grid, v.position) else {
                 continue;
             };

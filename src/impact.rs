@@ -3,20 +3,34 @@
 //!
 //! # One step, from `t^n` to `t^{n+1}`
 //!
+//! The step is multi-rate: the substrate, which holds almost all of the work, takes its own
+//! stable step and the particle as many substeps inside it as its own smaller stable step
+//! needs (`solver.subcycling = auto`); with subcycling off both take the smaller one.
+//!
 //! 1. The particle advances its stresses to `t^n` and computes its internal forces.
-//! 2. The coupling moves every coupling point over the step that brought both sides to
-//!    `t^n` (`Δt^{n−½}`), accumulates the penetrations and puts equal and opposite forces
-//!    on the particle's surface nodes and the substrate's grid nodes.
-//! 3. The common step `Δt^{n+½} = min(cfl · dt_particle, dt_substrate)` is chosen.
-//! 4. The particle advances its nodes; the substrate runs its Lagrangian phase (which
-//!    applies the coupling forces) and its remap.
+//! 2. The coupling moves every coupling point over the particle's last (sub)step,
+//!    accumulates the penetrations and computes the forces on the particle's surface nodes
+//!    and, opposite, on the substrate's grid nodes.
+//! 3. The step `Δt = min(dt_substrate, thermal limit, coupling limit of the substrate
+//!    side)` is chosen (and, without subcycling, the particle's `cfl · dt_particle` and
+//!    coupling limit).
+//! 4. The particle takes `n = ⌈Δt / h_max⌉` equal substeps over what is left of `Δt`
+//!    (`h_max` the smaller of `cfl · dt_particle` and the coupling limit of the particle
+//!    side, re-chosen at every substep). At each, after the first, steps 1 and 2 are done
+//!    again with the substrate held at `t^n` (its velocities and masses): the forces are
+//!    evaluated at every substep. The particle takes them at once; the substrate gathers
+//!    them, each weighted by `½(h_{k−1} + h_k) / ½(Δt^{n−1} + Δt)`, the ratio of the two
+//!    sides' velocity-update intervals, so that the impulses the two sides receive are
+//!    equal: momentum is exchanged exactly. The friction heat of the substeps adds up.
+//! 5. The substrate runs its Lagrangian phase (which applies the gathered forces) and its
+//!    remap over `Δt`; the heat model takes the step.
 //!
 //! The model owns no physics of its own: each crate does its part and this module only
 //! calls them in order and measures the results (crater, penetration, rebound).
 
 use coldspray_coupling::{
     CellValues, CouplingError, CouplingSettings, CouplingState, CouplingStep, EulerSide,
-    LagrangeSide, PenaltyCoupling,
+    LagrangeSide, PenaltyCoupling, Window,
 };
 use coldspray_euler::{
     Boundaries, Boundary, EulerError, EulerSettings, EulerSnapshot, EulerSolver, InitialState,
@@ -54,6 +68,9 @@ pub struct ImpactSetup {
     pub gap: f64,
     /// Courant number applied to the particle's stable step (the substrate applies its own).
     pub cfl: f64,
+    /// Whether the particle takes substeps inside the substrate's step (multi-rate) or
+    /// both take one common step.
+    pub subcycling: bool,
     /// Particle solver settings.
     pub lagrange: SolverSettings,
     /// Substrate solver settings.
@@ -89,6 +106,30 @@ pub enum ImpactError {
     TimeStep {
         /// Step (s).
         dt: f64,
+        /// Cycle.
+        cycle: u64,
+    },
+    /// A snapshot array does not fit the model.
+    #[error("snapshot {what} has length {got}, the model {expected}")]
+    Snapshot {
+        /// Which array.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The model's.
+        expected: usize,
+    },
+    /// The particle's step fell so far below the substrate's that one substrate step would
+    /// take more than [`MAX_SUBSTEPS`] particle substeps.
+    #[error(
+        "the particle's step collapsed to {dt:e} s against the substrate's {substrate_dt:e} s \
+         (more than {MAX_SUBSTEPS} substeps) at cycle {cycle}"
+    )]
+    Substeps {
+        /// The particle's step (s).
+        dt: f64,
+        /// The substrate's step (s).
+        substrate_dt: f64,
         /// Cycle.
         cycle: u64,
     },
@@ -145,11 +186,29 @@ pub struct ModelEnergies {
 /// What one coupled step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImpactStep {
-    /// Step taken (s).
+    /// Step taken (s): the substrate's, and the sum of the particle's substeps.
     pub dt: f64,
-    /// Coupling summary.
+    /// The particle's smallest substep (s).
+    pub particle_dt: f64,
+    /// Particle substeps in the step (1 without subcycling).
+    pub substeps: u32,
+    /// Coupling summary of the last substep, with the friction heat of all of them.
     pub coupling: CouplingStep,
 }
+
+/// The steps the next coupled step takes ([`ImpactModel::planned_steps`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepPlan {
+    /// The substrate's step, the step of the coupled model (s).
+    pub substrate_dt: f64,
+    /// The particle's step (s).
+    pub particle_dt: f64,
+    /// Particle substeps in one substrate step.
+    pub substeps: u64,
+}
+
+/// Most particle substeps one substrate step may take: more means a collapsing element.
+pub const MAX_SUBSTEPS: u32 = 10_000;
 
 /// Everything of an [`ImpactModel`] that changes during a run, for a checkpoint: the model
 /// is rebuilt from its case, then [`ImpactModel::restore`] pours this back in.
@@ -165,6 +224,13 @@ pub struct ImpactSnapshot {
     pub heat: HeatState,
     /// Substrate stable step for the next step (s).
     pub substrate_dt: f64,
+    /// The substrate's node velocities of the step before (m/s) and that step's velocity
+    /// interval (s), the history of the predicted velocities.
+    pub previous_velocities: Vec<[f64; 3]>,
+    /// See `previous_velocities`.
+    pub previous_interval: f64,
+    /// Impulses on their way to the substrate's grid nodes (N s).
+    pub pending: Vec<[f64; 3]>,
     /// Simulated time (s).
     pub time: f64,
     /// Completed steps.
@@ -190,6 +256,16 @@ pub struct ImpactModel {
     /// Node masses as the full model would have them, the coupling's weights (kg).
     coupling_masses: Vec<f64>,
     cfl: f64,
+    subcycling: bool,
+    /// The substrate's node velocities of the step before (`v^{n−1/2}` once it has
+    /// stepped) and that step's velocity interval, for the predicted velocities.
+    previous_velocities: Vec<[f64; 3]>,
+    previous_interval: f64,
+    /// The substrate's predicted node velocities over the present step (scratch).
+    predicted: Vec<[f64; 3]>,
+    /// Impulses of the particle's substeps on the grid nodes still to reach the
+    /// substrate, at its next update (N s).
+    pending: Vec<[f64; 3]>,
     substrate_dt: f64,
     time: f64,
     cycle: u64,
@@ -261,6 +337,7 @@ impl ImpactModel {
         }
         let coupling_masses = vec![0.0; mirror_factor.len()];
         let substrate_dt = substrate.stable_time_step().dt;
+        let previous_velocities = substrate.velocities().to_vec();
         let c0 = substrate.conservation();
         let substrate_initial = c0.kinetic_energy + c0.internal_energy;
         Ok(ImpactModel {
@@ -273,6 +350,11 @@ impl ImpactModel {
             heat,
             facets,
             cfl: setup.cfl,
+            subcycling: setup.subcycling,
+            previous_interval: 0.0,
+            predicted: Vec::new(),
+            pending: vec![[0.0; 3]; previous_velocities.len()],
+            previous_velocities,
             substrate_dt,
             time: 0.0,
             cycle: 0,
@@ -285,7 +367,8 @@ impl ImpactModel {
     /// One coupled step (module documentation); returns the step taken.
     pub fn step(&mut self) -> Result<ImpactStep, ImpactError> {
         let estimate = self.solid.compute_forces()?;
-        let dt_prev = self.solid.last_dt();
+        // The substrate stays at `t^n` over the particle's substeps: its masses and
+        // velocities are the coupling's for all of them.
         for ((w, &m), &f) in self
             .coupling_masses
             .iter_mut()
@@ -294,48 +377,101 @@ impl ImpactModel {
         {
             *w = m * f;
         }
-        let coupling = {
-            let lag = LagrangeSide {
-                positions: self.solid.positions(),
-                velocities: self.solid.velocities(),
-                facets: &self.facets,
-            };
-            let shear = |c: usize| shear_strength(&self.substrate, c);
-            let eul = EulerSide {
-                grid: self.substrate.grid(),
-                velocities: self.substrate.velocities(),
-                masses: &self.coupling_masses,
-                material_fraction: self.substrate.material_fraction(),
-                weighted_bulk_modulus: self.substrate.weighted_bulk_modulus(),
-                shear_strength: CellValues(&shear),
-            };
-            self.coupling.compute(&lag, &eul, dt_prev)?
-        };
-        self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 3]);
-        self.coupling.scatter(
-            &mut self.lagrange_forces,
-            self.substrate.external_forces_mut(),
-        )?;
-        for (fe, fc) in self
-            .solid
-            .external_forces_mut()
-            .iter_mut()
-            .zip(&self.lagrange_forces)
-        {
-            for d in 0..3 {
-                fe[d] += fc[d];
-            }
+        let mut coupling = self.couple(Window::New, false)?;
+        let mut dt = self
+            .substrate_dt
+            .min(THERMAL_SAFETY * self.heat.stable_time_step())
+            .min(self.last.euler_dt);
+        if !self.subcycling {
+            dt = dt.min(self.cfl * estimate.dt).min(coupling.lagrange_dt);
         }
-        let dt = (self.cfl * estimate.dt)
-            .min(self.substrate_dt)
-            .min(THERMAL_SAFETY * self.heat.stable_time_step());
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(ImpactError::TimeStep {
                 dt,
                 cycle: self.cycle,
             });
         }
-        self.solid.advance(dt)?;
+        let interval = self.substrate.velocity_interval(dt);
+        // The impulses the substeps of the step before left for this update.
+        for (f, p) in self
+            .substrate
+            .external_forces_mut()
+            .iter_mut()
+            .zip(&mut self.pending)
+        {
+            if *p != [0.0; 3] {
+                for d in 0..3 {
+                    f[d] += p[d] / interval;
+                }
+                *p = [0.0; 3];
+            }
+        }
+        let mut particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
+        let (mut elapsed, mut substeps, mut smallest, mut heat) = (0.0, 0u32, dt, 0.0);
+        loop {
+            let remaining = dt - elapsed;
+            let parts = (remaining / particle_dt).ceil();
+            if parts > MAX_SUBSTEPS as f64 {
+                return Err(ImpactError::Substeps {
+                    dt: particle_dt,
+                    substrate_dt: dt,
+                    cycle: self.cycle,
+                });
+            }
+            let last = parts <= 1.0;
+            let h = if last { remaining } else { remaining / parts };
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(ImpactError::TimeStep {
+                    dt: h,
+                    cycle: self.cycle,
+                });
+            }
+            // Each substep's force reaches the substrate as the same impulse the particle
+            // gets, shared between the substrate's updates at `t^n` and `t^{n+1}` in
+            // proportion to where in the step it acts (`θ`): centred in time.
+            let impulse = 0.5 * (self.solid.last_dt() + h);
+            let theta = elapsed / dt;
+            self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+            self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
+            self.coupling.scatter_euler(
+                self.substrate.external_forces_mut(),
+                (1.0 - theta) * impulse / interval,
+            )?;
+            if theta > 0.0 {
+                self.coupling
+                    .scatter_euler(&mut self.pending, theta * impulse)?;
+            }
+            for (fe, fc) in self
+                .solid
+                .external_forces_mut()
+                .iter_mut()
+                .zip(&self.lagrange_forces)
+            {
+                for d in 0..3 {
+                    fe[d] += fc[d];
+                }
+            }
+            self.solid.advance(h)?;
+            heat += coupling.friction_heat;
+            substeps += 1;
+            smallest = smallest.min(h);
+            if last {
+                break;
+            }
+            elapsed += h;
+            if substeps == 1 {
+                self.predict_velocities(interval);
+            }
+            let estimate = self.solid.compute_forces()?;
+            coupling = self.couple(Window::Continue, true)?;
+            particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
+        }
+        coupling.friction_heat = heat;
+        if self.subcycling {
+            self.previous_velocities
+                .copy_from_slice(self.substrate.velocities());
+            self.previous_interval = interval;
+        }
         self.substrate_dt = self.substrate.step(dt)?.dt;
         self.heat.step(
             &mut self.solid,
@@ -347,7 +483,85 @@ impl ImpactModel {
         self.time += dt;
         self.cycle += 1;
         self.last = coupling;
-        Ok(ImpactStep { dt, coupling })
+        Ok(ImpactStep {
+            dt,
+            particle_dt: smallest,
+            substeps,
+            coupling,
+        })
+    }
+
+    /// The substrate's velocities over the step of velocity interval `interval` predicted
+    /// from its last two, `v^{n+½} ≈ v^{n−½} + (v^{n−½} − v^{n−3/2}) · interval / previous
+    /// interval` (the velocities now where there is no history yet): what the coupling
+    /// takes for the substrate's motion in the particle's substeps after the first, whose
+    /// interval the substrate covers at `v^{n+½}`, not at the `v^{n−½}` it holds.
+    fn predict_velocities(&mut self, interval: f64) {
+        let now = self.substrate.velocities();
+        self.predicted.resize(now.len(), [0.0; 3]);
+        if self.previous_interval > 0.0 {
+            let r = interval / self.previous_interval;
+            for ((p, v), w) in self
+                .predicted
+                .iter_mut()
+                .zip(now)
+                .zip(&self.previous_velocities)
+            {
+                for d in 0..3 {
+                    p[d] = r.mul_add(v[d] - w[d], v[d]);
+                }
+            }
+        } else {
+            self.predicted.copy_from_slice(now);
+        }
+    }
+
+    /// The coupling over the particle's last step, with the substrate as it stands (at its
+    /// predicted velocities when `predicted`); its forces wait in the coupling for the
+    /// scatter.
+    fn couple(&mut self, window: Window, predicted: bool) -> Result<CouplingStep, ImpactError> {
+        let lag = LagrangeSide {
+            positions: self.solid.positions(),
+            velocities: self.solid.velocities(),
+            masses: self.solid.masses(),
+            facets: &self.facets,
+        };
+        let shear = |c: usize| shear_strength(&self.substrate, c);
+        let eul = EulerSide {
+            grid: self.substrate.grid(),
+            velocities: if predicted {
+                &self.predicted
+            } else {
+                self.substrate.velocities()
+            },
+            masses: &self.coupling_masses,
+            inertia: self.substrate.node_masses(),
+            material_fraction: self.substrate.material_fraction(),
+            weighted_bulk_modulus: self.substrate.weighted_bulk_modulus(),
+            shear_strength: CellValues(&shear),
+        };
+        Ok(self
+            .coupling
+            .compute_in(&lag, &eul, self.solid.last_dt(), window)?)
+    }
+
+    /// The steps the next [`ImpactModel::step`] would take from the present state: the
+    /// substrate's step, the particle's and the number of particle substeps.
+    pub fn planned_steps(&mut self) -> Result<StepPlan, ImpactError> {
+        let estimate = self.solid.compute_forces()?;
+        let particle = (self.cfl * estimate.dt).min(self.last.lagrange_dt);
+        let mut substrate = self
+            .substrate_dt
+            .min(THERMAL_SAFETY * self.heat.stable_time_step())
+            .min(self.last.euler_dt);
+        if !self.subcycling {
+            substrate = substrate.min(particle);
+        }
+        Ok(StepPlan {
+            substrate_dt: substrate,
+            particle_dt: particle.min(substrate),
+            substeps: (substrate / particle).ceil().max(1.0) as u64,
+        })
     }
 
     /// The energy account of the whole model now (sums in a fixed order).
@@ -414,6 +628,9 @@ impl ImpactModel {
             coupling: self.coupling.state(),
             heat: self.heat.state(),
             substrate_dt: self.substrate_dt,
+            previous_velocities: self.previous_velocities.clone(),
+            previous_interval: self.previous_interval,
+            pending: self.pending.clone(),
             time: self.time,
             cycle: self.cycle,
             last: self.last,
@@ -428,11 +645,39 @@ impl ImpactModel {
         self.substrate.restore(s.substrate)?;
         self.coupling.restore(s.coupling)?;
         self.heat.restore(s.heat)?;
+        for (what, got) in [
+            ("substrate previous velocities", s.previous_velocities.len()),
+            ("pending impulses", s.pending.len()),
+        ] {
+            if got != self.pending.len() {
+                return Err(ImpactError::Snapshot {
+                    what,
+                    got,
+                    expected: self.pending.len(),
+                });
+            }
+        }
         self.substrate_dt = s.substrate_dt;
+        self.previous_velocities = s.previous_velocities;
+        self.previous_interval = s.previous_interval;
+        self.pending = s.pending;
         self.time = s.time;
         self.cycle = s.cycle;
         self.last = s.last;
         Ok(())
+    }
+
+    /// Momentum on its way from the particle to the substrate (N s): the part of the
+    /// impulses of the last step's substeps that reaches the substrate at its next update
+    /// (zero without subcycling). Particle, substrate and this together are conserved.
+    pub fn momentum_in_flight(&self) -> [f64; 3] {
+        let mut p = [0.0; 3];
+        for q in &self.pending {
+            for d in 0..3 {
+                p[d] += q[d];
+            }
+        }
+        p
     }
 
     /// Simulated time (s).

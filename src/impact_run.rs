@@ -142,11 +142,13 @@ pub struct ImpactSummary {
     pub cells: usize,
     /// Particle elements.
     pub elements: usize,
-    /// Steps.
+    /// Steps (the substrate's).
     pub cycles: u64,
+    /// Particle steps, its substeps included.
+    pub particle_cycles: u64,
     /// Wall-clock time of the time loop (s).
     pub wall_s: f64,
-    /// Particle elements × steps / wall time (1/s).
+    /// Particle elements × particle steps / wall time (1/s).
     pub element_cycles_per_s: f64,
     /// Substrate cells × steps / wall time (1/s).
     pub cell_cycles_per_s: f64,
@@ -251,8 +253,12 @@ pub struct ImpactInfo {
     pub coupling_points: usize,
     /// Refined cell size (µm).
     pub cell_size_um: f64,
-    /// First time step (ns).
+    /// First time step of the coupled model, the substrate's (ns).
     pub time_step_ns: f64,
+    /// First step of the particle (ns): its substep when subcycling.
+    pub particle_step_ns: f64,
+    /// Particle substeps in the first step (1 without subcycling).
+    pub substeps: u64,
     /// Steps to the end time at that step (–).
     pub estimated_steps: u64,
     /// Approximate memory of the solvers (MB).
@@ -344,6 +350,7 @@ impl ImpactRun {
             symmetry,
             gap: 0.25 * h,
             cfl: case.solver.cfl,
+            subcycling: case.solver.subcycling == crate::case::Subcycling::Auto,
             lagrange: case.solver.lagrange(),
             euler,
             boundaries,
@@ -375,11 +382,8 @@ impl ImpactRun {
     /// Size, first step and memory of the model.
     pub fn info(&mut self) -> Result<ImpactInfo, DriverError> {
         let m = &mut self.model;
-        let est = m
-            .solid
-            .compute_forces()
-            .map_err(|e| DriverError::ImpactSetup(e.into()))?;
-        let dt = (self.case.solver.cfl * est.dt).min(m.substrate.stable_time_step().dt);
+        let plan = m.planned_steps().map_err(DriverError::ImpactSetup)?;
+        let dt = plan.substrate_dt;
         let grid = m.substrate.grid().cells();
         let cells = m.substrate.grid().cell_count();
         // About 60 doubles per cell and 40 per node of the substrate's state and scratch.
@@ -392,6 +396,8 @@ impl ImpactRun {
             coupling_points: m.coupling().point_count(),
             cell_size_um: self.cell_size * 1e6,
             time_step_ns: dt * 1e9,
+            particle_step_ns: plan.particle_dt * 1e9,
+            substeps: plan.substeps,
             estimated_steps: (self.case.end_time_ns * 1e-9 / dt).ceil() as u64,
             memory_mb: (m.solid.memory_bytes() + substrate_bytes) as f64 / 1e6,
         })
@@ -585,11 +591,10 @@ fn csv_text(rows: &[ImpactRow]) -> Result<String, DriverError> {
 /// The end time must allow at least one step: checked on the built model, whose first
 /// stable step is known exactly.
 fn first_step_fits(model: &mut ImpactModel, case: &Case) -> Result<(), DriverError> {
-    let est = model
-        .solid
-        .compute_forces()
-        .map_err(|e| DriverError::ImpactSetup(e.into()))?;
-    let dt = (case.solver.cfl * est.dt).min(model.substrate.stable_time_step().dt);
+    let dt = model
+        .planned_steps()
+        .map_err(DriverError::ImpactSetup)?
+        .substrate_dt;
     if case.end_time_ns * 1e-9 < dt {
         return Err(crate::case::CaseError::OutOfRange {
             field: "end_time_ns".into(),
@@ -629,6 +634,10 @@ pub struct LoopState {
     pub dt: f64,
     /// First step of the run (s; 0 before it), the reference of the time-step guard.
     pub first_dt: f64,
+    /// The particle's smallest substep in the last step (s).
+    pub particle_dt: f64,
+    /// The particle's first step (s; 0 before it), the reference of its time-step guard.
+    pub first_particle_dt: f64,
     /// Wall-clock time of the loop before this segment of the run (s).
     pub wall_s: f64,
 }
@@ -649,6 +658,8 @@ impl LoopState {
             max_leakage: 0.0,
             dt: 0.0,
             first_dt: 0.0,
+            particle_dt: 0.0,
+            first_particle_dt: 0.0,
             wall_s: 0.0,
         }
     }
@@ -792,8 +803,10 @@ pub fn run_impact_with(
             }
         };
         st.dt = step.dt;
+        st.particle_dt = step.particle_dt;
         if st.first_dt == 0.0 {
             st.first_dt = step.dt;
+            st.first_particle_dt = step.particle_dt;
         }
         if let Err(cause) = step_guards(&run, &st) {
             let error = guard_error(&run, cause);
@@ -914,20 +927,21 @@ fn finite_guard(run: &ImpactRun) -> Result<(), Guard> {
     Ok(())
 }
 
-/// After every step: [`finite_guard`], and a time step not collapsed below
-/// `solver.min_dt_fraction` of the first.
+/// After every step: [`finite_guard`], and neither the step nor the particle's substep
+/// collapsed below `solver.min_dt_fraction` of its first.
 fn step_guards(run: &ImpactRun, st: &LoopState) -> Result<(), Guard> {
     finite_guard(run)?;
     let m = &run.model;
     let fraction = run.case.solver.min_dt_fraction;
-    if st.dt < fraction * st.first_dt {
+    let particle = st.particle_dt < fraction * st.first_particle_dt;
+    if particle || st.dt < fraction * st.first_dt {
         // Where the step is smallest: the particle element or the substrate cell.
         let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
             (0, f64::INFINITY),
             |a, (i, &d)| if d < a.1 { (i, d) } else { a },
         );
         let sub = m.substrate.last_stable_step();
-        let place = if run.case.solver.cfl * dt_e <= sub.dt {
+        let place = if particle || run.case.solver.cfl * dt_e <= sub.dt {
             format!("particle element {e}")
         } else {
             let [nx, ny, _] = m.substrate.grid().cells();
@@ -935,9 +949,14 @@ fn step_guards(run: &ImpactRun, st: &LoopState) -> Result<(), Guard> {
             let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
             format!("substrate cell {c} (i, j, k = {i}, {j}, {k})")
         };
+        let (dt, first) = if particle {
+            (st.particle_dt, st.first_particle_dt)
+        } else {
+            (st.dt, st.first_dt)
+        };
         return Err(Guard::TimeStepCollapse {
-            dt: st.dt,
-            first: st.first_dt,
+            dt,
+            first,
             fraction,
             place,
         });
@@ -992,8 +1011,9 @@ impl ImpactRun {
         let cells = m.substrate.grid().cell_count();
         let elements = m.solid.element_count();
         let cycles = m.cycle();
+        let particle_cycles = m.solid.cycle();
         let wall_s = st.wall_s;
-        let per_s = |n: usize| {
+        let per_s = |n: usize, cycles: u64| {
             if wall_s > 0.0 {
                 n as f64 * cycles as f64 / wall_s
             } else {
@@ -1048,9 +1068,10 @@ impl ImpactRun {
             cells,
             elements,
             cycles,
+            particle_cycles,
             wall_s,
-            element_cycles_per_s: per_s(elements),
-            cell_cycles_per_s: per_s(cells),
+            element_cycles_per_s: per_s(elements, particle_cycles),
+            cell_cycles_per_s: per_s(cells, cycles),
             threads: rayon::current_num_threads(),
         })
     }

@@ -110,9 +110,15 @@ fn results_do_not_depend_on_the_thread_count() {
 
 /// A full (unsymmetric) particle hits a free PEEK block floating in void: no boundary
 /// touches the material, so the momentum of particle plus substrate is conserved, up to
-/// what the substrate's mass cut-off records.
+/// what the substrate's mass cut-off records, with the particle subcycled or not.
 #[test]
 fn coupled_impact_on_a_free_block_conserves_momentum() {
+    for subcycling in [true, false] {
+        free_block_momentum(subcycling);
+    }
+}
+
+fn free_block_momentum(subcycling: bool) {
     let dp = 20e-6;
     let h = dp / 5.0;
     let grid = RectilinearGrid::uniform(
@@ -132,6 +138,7 @@ fn coupled_impact_on_a_free_block_conserves_momentum() {
         symmetry: Symmetry::Full,
         gap: 0.25 * h,
         cfl: 0.6,
+        subcycling,
         lagrange: SolverSettings::default(),
         euler: EulerSettings::default(),
         boundaries: Boundaries::all(Boundary::Outflow),
@@ -147,17 +154,21 @@ fn coupled_impact_on_a_free_block_conserves_momentum() {
             }
         }
         let c = m.substrate.conservation();
+        let flight = m.momentum_in_flight();
         for d in 0..3 {
-            p[d] += c.momentum[d] + c.cutoff_momentum[d] + c.outflow_momentum[d];
+            p[d] += c.momentum[d] + c.cutoff_momentum[d] + c.outflow_momentum[d] + flight[d];
         }
         p
     };
     let p0 = momentum(&mut m);
-    let mut contact = 0;
+    let (mut contact, mut substeps) = (0, 0);
     while m.time() < 40e-9 {
-        contact = contact.max(m.step().unwrap().coupling.active_points);
+        let step = m.step().unwrap();
+        contact = contact.max(step.coupling.active_points);
+        substeps = substeps.max(step.substeps);
     }
     assert!(contact > 0, "the particle reached the block");
+    assert_eq!(substeps > 1, subcycling, "{substeps} substeps");
     let p1 = momentum(&mut m);
     let scale = p0[2].abs();
     for d in 0..3 {
@@ -217,8 +228,8 @@ fn quarter_model_equals_half_model() {
     ));
 }
 
-/// The default case (`coldspray run`: 400 m/s, 10 cells per diameter, 300 ns) keeps its
-/// answer: results are the same bits on any machine and thread count, so a band of
+/// The default case (`coldspray run`: 400 m/s, 10 cells per diameter, 300 ns, the particle
+/// subcycled) keeps its answer: results are the same bits on any machine and thread count, so a band of
 /// 0.05 µm, about 2–3 % of the change from 10 to 20 cells per diameter, catches any later
 /// change (a speed change among them) that moves the crater or the penetration.
 #[test]
@@ -227,23 +238,63 @@ fn the_default_case_keeps_its_crater_penetration_and_outcome() {
     println!("{s:#?}");
     assert_eq!(s.outcome, Outcome::Rebounded);
     assert!(
-        (s.crater_depth_um - 9.8815).abs() < 0.05,
+        (s.crater_depth_um - 9.9066).abs() < 0.05,
         "crater {} µm",
         s.crater_depth_um
     );
     assert!(
-        (s.max_penetration_um - 13.8513).abs() < 0.05,
+        (s.max_penetration_um - 13.7846).abs() < 0.05,
         "max penetration {} µm",
         s.max_penetration_um
     );
     assert!(
-        (s.time_of_max_penetration_ns - 71.03).abs() < 1.0,
+        (s.time_of_max_penetration_ns - 71.10).abs() < 1.0,
         "at {} ns",
         s.time_of_max_penetration_ns
     );
     assert!(
-        (s.rebound_velocity_m_s - 107.5).abs() < 1.0,
+        (s.rebound_velocity_m_s - 107.53).abs() < 1.0,
         "rebound {} m/s",
         s.rebound_velocity_m_s
     );
+}
+
+/// The particle subcycled inside the substrate's step (5 substeps at the default
+/// resolution) gives the impact of one common step: measured at 8 cells per diameter,
+/// crater +0.10 %, penetration −0.66 %, rebound +0.12 %; the energy error 0.17 % against
+/// 0.37 % (at 10 cells: +0.21 %, −0.48 %, +0.03 %). Without the centring of the impulses
+/// and the predicted substrate velocities the rebound moved by 1.0 % and the energy error
+/// was 0.50 %.
+#[test]
+fn the_subcycled_particle_gives_the_impact_of_one_common_step() {
+    let auto = case(8, 400.0, 220.0);
+    let mut off = auto.clone();
+    off.set("solver.subcycling=off").unwrap();
+    let (a, o) = (solve(&auto), solve(&off));
+    println!(
+        "auto: crater {:.4} µm, penetration {:.4} µm, rebound {:.3} m/s, energy {:.2e}, \
+         {} steps, {} particle steps; off: {:.4}, {:.4}, {:.3}, {:.2e}, {} steps",
+        a.crater_depth_um,
+        a.max_penetration_um,
+        a.rebound_velocity_m_s,
+        a.max_energy_error,
+        a.cycles,
+        a.particle_cycles,
+        o.crater_depth_um,
+        o.max_penetration_um,
+        o.rebound_velocity_m_s,
+        o.max_energy_error,
+        o.cycles
+    );
+    assert_eq!(o.cycles, o.particle_cycles);
+    assert!(
+        5 * a.cycles < o.cycles,
+        "the substrate takes its own, larger step"
+    );
+    let close = |x: f64, y: f64| (x - y).abs() <= 0.01 * y.abs();
+    assert!(close(a.crater_depth_um, o.crater_depth_um));
+    assert!(close(a.max_penetration_um, o.max_penetration_um));
+    assert!(close(a.rebound_velocity_m_s, o.rebound_velocity_m_s));
+    assert_eq!(a.outcome, o.outcome);
+    assert!(a.max_energy_error < 0.005, "{}", a.max_energy_error);
 }

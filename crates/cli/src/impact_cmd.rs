@@ -72,8 +72,17 @@ fn drive(run: ImpactRun, out: &Path, options: RunOptions) -> Result<()> {
     draw(&result, &run.case, out)?;
     let s = &result.summary;
     println!(
-        "{}: {} cells + {} elements, {} steps in {:.1} s ({:.2e} cell-cycles/s on {} threads)",
-        s.case, s.cells, s.elements, s.cycles, s.wall_s, s.cell_cycles_per_s, s.threads
+        "{}: {} cells + {} elements, {} steps ({} of the particle) in {:.1} s \
+         ({:.2e} cell-cycles/s, {:.2e} element-cycles/s on {} threads)",
+        s.case,
+        s.cells,
+        s.elements,
+        s.cycles,
+        s.particle_cycles,
+        s.wall_s,
+        s.cell_cycles_per_s,
+        s.element_cycles_per_s,
+        s.threads
     );
     println!(
         "{:.0} m/s: crater depth {:.2} µm, max penetration {:.2} µm at {:.0} ns, {:?} at {:.1} m/s, \
@@ -266,10 +275,16 @@ pub fn check(case: &Case) -> Result<()> {
         i.elements, i.nodes
     );
     println!("  coupling points {}", i.coupling_points);
-    println!(
-        "  time step       {:.4} ns (cfl {})",
-        i.time_step_ns, case.solver.cfl
-    );
+    match case.solver.subcycling {
+        coldspray::case::Subcycling::Auto => println!(
+            "  time step       {:.4} ns substrate, {:.4} ns particle × {} substeps (cfl {}, subcycling auto)",
+            i.time_step_ns, i.particle_step_ns, i.substeps, case.solver.cfl
+        ),
+        coldspray::case::Subcycling::Off => println!(
+            "  time step       {:.4} ns, one for both (cfl {}, subcycling off)",
+            i.time_step_ns, case.solver.cfl
+        ),
+    }
     println!("  steps to end    about {}", i.estimated_steps);
     println!("  memory          {:.1} MB", i.memory_mb);
     Ok(())

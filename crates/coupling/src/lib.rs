@@ -17,5 +17,5 @@ pub use leakage::{Leakage, material_volume_inside};
 pub use locate::{CellLocation, interpolate_cell_field, interpolate_cells};
 pub use penalty::{
     CellValues, CouplingEnergies, CouplingError, CouplingSettings, CouplingState, CouplingStep,
-    EulerSide, LagrangeSide, PenaltyCoupling, PointState, PointView,
+    EulerSide, LagrangeSide, PenaltyCoupling, PointState, PointView, Window,
 };

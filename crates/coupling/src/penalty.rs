@@ -104,14 +104,16 @@ pub enum CouplingError {
     },
 }
 
-/// What the coupling reads of the Lagrangian body: node positions and velocities and the
-/// outer surface facets (quads, outward normal by the right-hand rule).
+/// What the coupling reads of the Lagrangian body: node positions, velocities and masses
+/// and the outer surface facets (quads, outward normal by the right-hand rule).
 #[derive(Clone, Copy, Debug)]
 pub struct LagrangeSide<'a> {
     /// Node positions (m).
     pub positions: &'a [[f64; 3]],
     /// Node velocities (m/s).
     pub velocities: &'a [[f64; 3]],
+    /// Lumped node masses (kg), for the coupling's stable step on this side.
+    pub masses: &'a [f64],
     /// Surface facets.
     pub facets: &'a [[usize; 4]],
 }
@@ -123,8 +125,12 @@ pub struct EulerSide<'a> {
     pub grid: &'a RectilinearGrid,
     /// Node velocities (m/s), one per grid node.
     pub velocities: &'a [[f64; 3]],
-    /// Lumped node masses (kg), one per grid node.
+    /// Node masses (kg), one per grid node: the weights of the material velocity at a
+    /// point and of its force's share (on a symmetry plane, the full model's masses).
     pub masses: &'a [f64],
+    /// Lumped node masses of the grid as modelled (kg), one per grid node: the inertia
+    /// the forces act on, for the coupling's stable step on this side.
+    pub inertia: &'a [f64],
     /// Volume fraction of (non-void) material per cell (–).
     pub material_fraction: &'a [f64],
     /// Volume-fraction-weighted bulk modulus `Σ φ_m K_m` per cell (Pa).
@@ -201,6 +207,8 @@ struct PointOutput {
     position: [f64; 3],
     /// Surface area the point stands for (m²); zero when not in contact.
     area: f64,
+    /// Stiffness of the point's spring (N/m).
+    stiffness: f64,
 }
 
 /// One coupling point as a thermal solver sees it ([`PenaltyCoupling::points`]).
@@ -216,12 +224,29 @@ pub struct PointView {
     pub area: f64,
     /// Whether it was in contact at the last step.
     pub active: bool,
-    /// Friction heat it generated in the last step (J).
+    /// Friction heat it generated since the heat window opened (J): in the last step, or
+    /// in all the steps since a [`Window::New`] ([`PenaltyCoupling::compute_in`]).
     pub friction_heat: f64,
 }
 
+/// Whether a [`PenaltyCoupling::compute_in`] starts a new window of friction heat or adds
+/// to the open one (the substeps of one step of a slower thermal or Eulerian side).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Window {
+    /// Forget the friction heat of the steps before.
+    New,
+    /// Add this step's friction heat to the window's.
+    Continue,
+}
+
 /// What one coupling step did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+///
+/// The stable steps bound each side's step under the penalty springs. A node of mass `m`
+/// carries the springs of the points whose weights reach it, `k = Σ w k_p`; alone on them it
+/// would be stable under central differences for `Δt < 2√(m/k)`. Each side's limit is half
+/// that, `√(m/k)`, at its least node: with the node's own elements or cells at a Courant
+/// number of 0.8 the sum `(ω Δt)²` of both stays below 4.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CouplingStep {
     /// Points in contact.
     pub active_points: usize,
@@ -229,6 +254,24 @@ pub struct CouplingStep {
     pub normal_force: f64,
     /// Friction heat generated in this step (J).
     pub friction_heat: f64,
+    /// Stable step of the Lagrangian side under the coupling springs (s); infinite
+    /// without contact.
+    pub lagrange_dt: f64,
+    /// Stable step of the Eulerian side under the coupling springs (s); infinite without
+    /// contact.
+    pub euler_dt: f64,
+}
+
+impl Default for CouplingStep {
+    fn default() -> Self {
+        CouplingStep {
+            active_points: 0,
+            normal_force: 0.0,
+            friction_heat: 0.0,
+            lagrange_dt: f64::INFINITY,
+            euler_dt: f64::INFINITY,
+        }
+    }
 }
 
 #[inline]
@@ -271,6 +314,14 @@ pub struct PenaltyCoupling {
     state: Vec<PointState>,
     output: Vec<PointOutput>,
     energies: CouplingEnergies,
+    /// Friction heat of each point since the heat window opened (J).
+    window_heat: Vec<f64>,
+    /// Spring stiffness gathered on each Lagrangian node in the last step (N/m).
+    lagrange_stiffness: Vec<f64>,
+    /// Spring stiffness gathered on each grid node in the last step (N/m), and the nodes
+    /// holding some (the others stay zero).
+    euler_stiffness: Vec<f64>,
+    euler_touched: Vec<usize>,
     /// Grid nodes of the last computed step (length of the Euler force buffer).
     grid_nodes: usize,
 }
@@ -353,6 +404,10 @@ impl PenaltyCoupling {
             state: vec![PointState::default(); count],
             output: vec![PointOutput::default(); count],
             energies: CouplingEnergies::default(),
+            window_heat: vec![0.0; count],
+            lagrange_stiffness: vec![0.0; node_count],
+            euler_stiffness: Vec::new(),
+            euler_touched: Vec::new(),
             grid_nodes: 0,
         })
     }
@@ -389,13 +444,14 @@ impl PenaltyCoupling {
             .iter()
             .zip(&self.point_facet)
             .zip(&self.point_param)
-            .map(|((o, &f), &[s, t])| PointView {
+            .zip(&self.window_heat)
+            .map(|(((o, &f), &[s, t]), &q)| PointView {
                 facet: f,
                 weights: [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t],
                 position: o.position,
                 area: if o.active { o.area } else { 0.0 },
                 active: o.active,
-                friction_heat: o.friction,
+                friction_heat: q,
             })
     }
 
@@ -445,12 +501,25 @@ impl PenaltyCoupling {
 
     /// Update every coupling point over a step of length `dt` (the step that moved the
     /// two sides to their present positions) and compute its force; accumulates the
-    /// energies. The forces reach the nodes through [`PenaltyCoupling::scatter`].
+    /// energies. The forces reach the nodes through [`PenaltyCoupling::scatter`]. The
+    /// friction heat of the points is this step's ([`Window::New`]).
     pub fn compute(
         &mut self,
         lag: &LagrangeSide<'_>,
         eul: &EulerSide<'_>,
         dt: f64,
+    ) -> Result<CouplingStep, CouplingError> {
+        self.compute_in(lag, eul, dt, Window::New)
+    }
+
+    /// [`PenaltyCoupling::compute`], adding the friction heat of the points to that of the
+    /// steps before since the last [`Window::New`] when `window` is [`Window::Continue`].
+    pub fn compute_in(
+        &mut self,
+        lag: &LagrangeSide<'_>,
+        eul: &EulerSide<'_>,
+        dt: f64,
+        window: Window,
     ) -> Result<CouplingStep, CouplingError> {
         let expect = |what, got: usize, expected: usize| {
             if got == expected {
@@ -465,6 +534,7 @@ impl PenaltyCoupling {
         };
         let nn = lag.positions.len();
         expect("lagrange velocities", lag.velocities.len(), nn)?;
+        expect("lagrange masses", lag.masses.len(), nn)?;
         expect("lagrange facets", lag.facets.len(), self.facets.len())?;
         if let Some((f, &node)) = lag
             .facets
@@ -482,6 +552,9 @@ impl PenaltyCoupling {
         let gc = eul.grid.cell_count();
         expect("euler material fraction", eul.material_fraction.len(), gc)?;
         expect("euler bulk modulus", eul.weighted_bulk_modulus.len(), gc)?;
+        expect("euler velocities", eul.velocities.len(), gn)?;
+        expect("euler masses", eul.masses.len(), gn)?;
+        expect("euler inertia", eul.inertia.len(), gn)?;
         self.grid_nodes = gn;
 
         let settings = self.settings;
@@ -495,6 +568,16 @@ impl PenaltyCoupling {
                 *out = point_step(st, lag, eul, &facets[f], s, t, n, dt, &settings);
             });
 
+        if window == Window::New {
+            self.window_heat.iter_mut().for_each(|q| *q = 0.0);
+        }
+        self.lagrange_stiffness.resize(nn, 0.0);
+        self.lagrange_stiffness.iter_mut().for_each(|k| *k = 0.0);
+        self.euler_stiffness.resize(gn, 0.0);
+        for &g in &self.euler_touched {
+            self.euler_stiffness[g] = 0.0;
+        }
+        self.euler_touched.clear();
         let mut step = CouplingStep::default();
         let mut stored = 0.0;
         for (p, out) in self.output.iter().enumerate() {
@@ -503,6 +586,20 @@ impl PenaltyCoupling {
             self.energies.contact_work += out.work;
             if !out.active {
                 continue;
+            }
+            self.window_heat[p] += out.friction;
+            let q = &self.facets[self.point_facet[p]];
+            let [s, t] = self.point_param[p];
+            let w = [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t];
+            for c in 0..4 {
+                self.lagrange_stiffness[q[c]] += w[c] * out.stiffness;
+            }
+            for c in 0..8 {
+                let g = out.nodes[c];
+                if self.euler_stiffness[g] == 0.0 {
+                    self.euler_touched.push(g);
+                }
+                self.euler_stiffness[g] += out.weights[c] * out.stiffness;
             }
             if !out.force.iter().all(|v| v.is_finite()) {
                 return Err(CouplingError::NonFinite {
@@ -516,6 +613,21 @@ impl PenaltyCoupling {
             step.friction_heat += out.friction;
         }
         self.energies.stored = stored;
+        let limit = |k: f64, m: f64| {
+            if k > 0.0 {
+                (m / k).sqrt()
+            } else {
+                f64::INFINITY
+            }
+        };
+        for (&k, &m) in self.lagrange_stiffness.iter().zip(lag.masses) {
+            step.lagrange_dt = step.lagrange_dt.min(limit(k, m));
+        }
+        for &g in &self.euler_touched {
+            step.euler_dt = step
+                .euler_dt
+                .min(limit(self.euler_stiffness[g], eul.inertia[g]));
+        }
         Ok(step)
     }
 
@@ -527,6 +639,24 @@ impl PenaltyCoupling {
         lagrange_forces: &mut [[f64; 3]],
         euler_forces: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
+        self.scatter_weighted(lagrange_forces, euler_forces, 1.0)
+    }
+
+    /// [`PenaltyCoupling::scatter`] with the opposite forces on the grid nodes scaled by
+    /// `euler_weight` ([`PenaltyCoupling::scatter_euler`]).
+    pub fn scatter_weighted(
+        &self,
+        lagrange_forces: &mut [[f64; 3]],
+        euler_forces: &mut [[f64; 3]],
+        euler_weight: f64,
+    ) -> Result<(), CouplingError> {
+        self.scatter_lagrange(lagrange_forces)?;
+        self.scatter_euler(euler_forces, euler_weight)
+    }
+
+    /// Add the forces of the last [`PenaltyCoupling::compute`] to the surface nodes, in a
+    /// fixed order.
+    pub fn scatter_lagrange(&self, lagrange_forces: &mut [[f64; 3]]) -> Result<(), CouplingError> {
         let max_node = self
             .facets
             .iter()
@@ -539,13 +669,6 @@ impl PenaltyCoupling {
                 what: "lagrange forces",
                 got: lagrange_forces.len(),
                 expected: max_node,
-            });
-        }
-        if euler_forces.len() != self.grid_nodes {
-            return Err(CouplingError::Length {
-                what: "euler forces",
-                got: euler_forces.len(),
-                expected: self.grid_nodes,
             });
         }
         for (p, out) in self.output.iter().enumerate() {
@@ -562,6 +685,30 @@ impl PenaltyCoupling {
                     fl[d] += w[c] * f[d];
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// Add the opposites of the forces of the last [`PenaltyCoupling::compute`], scaled by
+    /// `weight`, to the grid nodes, in a fixed order. When the Eulerian side takes one step
+    /// over several Lagrangian substeps, each substep's forces reach it weighted by the
+    /// ratio of the two sides' velocity-update intervals, so that the impulses the two
+    /// sides receive are equal (or with a weight of the interval alone, as an impulse).
+    pub fn scatter_euler(
+        &self,
+        euler_forces: &mut [[f64; 3]],
+        weight: f64,
+    ) -> Result<(), CouplingError> {
+        if euler_forces.len() != self.grid_nodes {
+            return Err(CouplingError::Length {
+                what: "euler forces",
+                got: euler_forces.len(),
+                expected: self.grid_nodes,
+            });
+        }
+        for out in self.output.iter().filter(|o| o.active) {
+            let f = out.force;
+            let f = [weight * f[0], weight * f[1], weight * f[2]];
             for c in 0..8 {
                 let fe = &mut euler_forces[out.nodes[c]];
                 for d in 0..3 {
@@ -686,6 +833,7 @@ fn point_step(
     out.weights = weights;
     out.active = fn_mag > 0.0 || dot(ft, ft) > 0.0;
     out.normal = fn_mag;
+    out.stiffness = stiffness;
     // Trapezoidal work: the normal part is exactly the change of k d²/2 over the free
     // update; the spring energy the surface bound takes away (d_free > d) is dissipated,
     // counted in the work and not in the stored energy.

@@ -43,6 +43,7 @@ fn normal_force_is_stiffness_times_accumulated_penetration() {
         fl.iter_mut().for_each(|f| *f = [0.0; 3]);
         let lag = LagrangeSide {
             positions: &pos,
+            masses: &vec![1.0; pos.len()],
             velocities: &vel,
             facets: &facets,
         };
@@ -50,6 +51,7 @@ fn normal_force_is_stiffness_times_accumulated_penetration() {
             grid: &g,
             velocities: &ev,
             masses: &em,
+            inertia: &em,
             material_fraction: &phi,
             weighted_bulk_modulus: &kphi,
             shear_strength: UNLIMITED,
@@ -76,6 +78,7 @@ fn no_force_in_void_or_below_activation() {
     let mut fe = vec![[0.0; 3]; g.node_count()];
     let lag = LagrangeSide {
         positions: &pos,
+        masses: &vec![1.0; pos.len()],
         velocities: &vel,
         facets: &facets,
     };
@@ -83,6 +86,7 @@ fn no_force_in_void_or_below_activation() {
         grid: &g,
         velocities: &ev,
         masses: &em,
+        inertia: &em,
         material_fraction: &phi,
         weighted_bulk_modulus: &kphi,
         shear_strength: UNLIMITED,
@@ -109,6 +113,7 @@ fn elastic_contact_returns_its_work_when_it_opens() {
         let vel = vec![[0.0, 0.0, v]; 4];
         let lag = LagrangeSide {
             positions: &pos,
+            masses: &vec![1.0; pos.len()],
             velocities: &vel,
             facets: &facets,
         };
@@ -116,6 +121,7 @@ fn elastic_contact_returns_its_work_when_it_opens() {
             grid: &g,
             velocities: &ev,
             masses: &em,
+            inertia: &em,
             material_fraction: &phi,
             weighted_bulk_modulus: &kphi,
             shear_strength: UNLIMITED,
@@ -160,6 +166,7 @@ fn friction_saturates_at_coulomb_limit_and_dissipates_mu_fn_times_slip() {
         let vel = vec![v; 4];
         let lag = LagrangeSide {
             positions: &pos,
+            masses: &vec![1.0; pos.len()],
             velocities: &vel,
             facets: &facets,
         };
@@ -167,6 +174,7 @@ fn friction_saturates_at_coulomb_limit_and_dissipates_mu_fn_times_slip() {
             grid: &g,
             velocities: &ev,
             masses: &em,
+            inertia: &em,
             material_fraction: &phi,
             weighted_bulk_modulus: &kphi,
             shear_strength: UNLIMITED,
@@ -223,6 +231,7 @@ fn step_on(
     let mut fe = vec![[0.0; 3]; g.node_count()];
     let lag = LagrangeSide {
         positions: pos,
+        masses: &vec![1.0; pos.len()],
         velocities: vel,
         facets,
     };
@@ -230,6 +239,7 @@ fn step_on(
         grid: g,
         velocities: &ev,
         masses: &em,
+        inertia: &em,
         material_fraction: phi,
         weighted_bulk_modulus: kphi,
         shear_strength: shear,
@@ -410,9 +420,10 @@ proptest::proptest! {
         let mut fl = vec![[0.0; 3]; 6];
         let mut fe = vec![[0.0; 3]; g.node_count()];
         for _ in 0..steps {
-            let lag = LagrangeSide { positions: &pos, velocities: &vel, facets: &facets };
+            let lag = LagrangeSide { positions: &pos, masses: &vec![1.0; pos.len()], velocities: &vel, facets: &facets };
             let eul = EulerSide { grid: &g, velocities: &ev,
-            masses: &em, material_fraction: &phi, weighted_bulk_modulus: &kphi, shear_strength: UNLIMITED };
+            masses: &em,
+            inertia: &em, material_fraction: &phi, weighted_bulk_modulus: &kphi, shear_strength: UNLIMITED };
             c.apply(&lag, &eul, 1e-4, &mut fl, &mut fe).unwrap();
         }
         let scale: f64 = fl.iter().map(|f| f.iter().map(|v| v.abs()).sum::<f64>()).sum::<f64>().max(1.0);
@@ -440,4 +451,100 @@ fn bad_settings_name_the_field() {
     );
     let err = PenaltyCoupling::new(&[[0, 1, 2, 9]], 4, CouplingSettings::default()).unwrap_err();
     assert!(matches!(err, CouplingError::FacetNode { node: 9, .. }));
+}
+
+/// A facet of side 2 on [1, 3]² at z = 2.5, in contact with the filled grid after one step
+/// down: its four points sit at the centres of four cells, so each sends 1/8 of its force
+/// to each corner of its cell.
+fn centred_contact(
+    c: &mut PenaltyCoupling,
+    window: Window,
+    weight: f64,
+    vel: [f64; 3],
+) -> (CouplingStep, Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let (g, phi, kphi) = filled_grid(5e9, 1.0);
+    let pos = vec![
+        [1.0, 1.0, 2.5],
+        [1.0, 3.0, 2.5],
+        [3.0, 3.0, 2.5],
+        [3.0, 1.0, 2.5],
+    ];
+    let vel = vec![vel; 4];
+    let ev = vec![[0.0; 3]; g.node_count()];
+    let em = vec![1.0; g.node_count()];
+    let lag = LagrangeSide {
+        positions: &pos,
+        velocities: &vel,
+        masses: &[2.0; 4],
+        facets: &[[0, 1, 2, 3]],
+    };
+    let eul = EulerSide {
+        grid: &g,
+        velocities: &ev,
+        masses: &em,
+        inertia: &em,
+        material_fraction: &phi,
+        weighted_bulk_modulus: &kphi,
+        shear_strength: UNLIMITED,
+    };
+    let step = c.compute_in(&lag, &eul, 1e-3, window).unwrap();
+    let mut fl = vec![[0.0; 3]; 4];
+    let mut fe = vec![[0.0; 3]; g.node_count()];
+    c.scatter_weighted(&mut fl, &mut fe, weight).unwrap();
+    (step, fl, fe)
+}
+
+/// Each side's stable step under the springs is `√(m/k)` at its stiffest node: every
+/// facet node gathers one point's stiffness `K A / h = 5e9` N/m (its weights over the four
+/// points sum to one) on 2 kg; the grid nodes at the facet's centre gather four eighths of
+/// it on 1 kg.
+#[test]
+fn the_coupling_stable_steps_are_those_of_the_stiffest_node() {
+    let mut c = PenaltyCoupling::new(&[[0, 1, 2, 3]], 4, CouplingSettings::default()).unwrap();
+    let (step, _, _) = centred_contact(&mut c, Window::New, 1.0, [0.0, 0.0, -10.0]);
+    assert_eq!(step.active_points, 4);
+    assert_relative_eq!(
+        step.lagrange_dt,
+        (2.0 / 5e9f64).sqrt(),
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(step.euler_dt, (1.0 / 2.5e9f64).sqrt(), max_relative = 1e-12);
+    assert_eq!(CouplingStep::default().euler_dt, f64::INFINITY);
+}
+
+/// The grid's share of the forces is scaled by the weight, the surface's is not; and the
+/// friction heat of a window adds up over its steps.
+#[test]
+fn weighted_scatter_and_the_friction_heat_window() {
+    let mut a = PenaltyCoupling::new(&[[0, 1, 2, 3]], 4, CouplingSettings::default()).unwrap();
+    let mut b = a.clone();
+    let (_, fl_a, fe_a) = centred_contact(&mut a, Window::New, 1.0, [0.0, 0.0, -10.0]);
+    let (_, fl_b, fe_b) = centred_contact(&mut b, Window::New, 0.25, [0.0, 0.0, -10.0]);
+    assert_eq!(fl_a, fl_b);
+    for (x, y) in fe_a.iter().zip(&fe_b) {
+        for d in 0..3 {
+            assert_relative_eq!(0.25 * x[d], y[d], max_relative = 1e-15);
+        }
+    }
+    // Slide: each step dissipates friction heat; a window keeps the sum, a new one forgets.
+    let slide = [5.0, 0.0, 0.0];
+    let heat = |c: &PenaltyCoupling| c.points().map(|p| p.friction_heat).sum::<f64>();
+    let mut per_step = Vec::new();
+    for _ in 0..3 {
+        let (s, _, _) = centred_contact(&mut a, Window::New, 1.0, slide);
+        per_step.push(s.friction_heat);
+        assert_relative_eq!(heat(&a), s.friction_heat, max_relative = 1e-12);
+    }
+    assert!(per_step[2] > 0.0, "{per_step:?}");
+    let mut sum = 0.0;
+    for k in 0..3 {
+        let window = if k == 0 {
+            Window::New
+        } else {
+            Window::Continue
+        };
+        sum += centred_contact(&mut b, window, 1.0, slide).0.friction_heat;
+    }
+    assert!(sum > 2.0 * per_step[2]);
+    assert_relative_eq!(heat(&b), sum, max_relative = 1e-12);
 }
