@@ -247,7 +247,7 @@ pub(crate) struct Flow {
 /// The radial return of the trial deviator `trial` of an element that may flow, with its
 /// adiabatic heating: advances `flow` and returns the deviatoric stress (Pa).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 pub(crate) fn plastic_flow(
     m: &Material,
     element: usize,

@@ -70,6 +70,7 @@ const JUMP_TEST: u32 = 8;
 /// one outside the bracket `(0, q*/3G)`, or NaN, is ignored. The result agrees with the
 /// cold start to the tolerance of the residual.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn radial_return_warm<H: Hardening + ?Sized>(
     law: &H,
     trial: SymTensor,
