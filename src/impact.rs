@@ -17,11 +17,16 @@
 //! 4. The particle takes `n = ⌈Δt / h_max⌉` equal substeps over what is left of `Δt`
 //!    (`h_max` the smaller of `cfl · dt_particle` and the coupling limit of the particle
 //!    side, re-chosen at every substep). At each, after the first, steps 1 and 2 are done
-//!    again with the substrate held at `t^n` (its velocities and masses): the forces are
-//!    evaluated at every substep. The particle takes them at once; the substrate gathers
-//!    them, each weighted by `½(h_{k−1} + h_k) / ½(Δt^{n−1} + Δt)`, the ratio of the two
-//!    sides' velocity-update intervals, so that the impulses the two sides receive are
-//!    equal: momentum is exchanged exactly. The friction heat of the substeps adds up.
+//!    again with the substrate held at `t^n`: its masses, and its velocities predicted over
+//!    the step from its last two (the first substep covers the particle's last substep of
+//!    the step before, at the velocities the substrate holds). The forces are evaluated at
+//!    every substep. The particle takes each at once with the impulse `F ½(h_{k−1} + h_k)`;
+//!    the substrate gets the same impulse, shared between its updates at `t^n` and
+//!    `t^{n+1}` in proportion `1 − θ : θ` to where in the step it acts (`θ = τ_k / Δt`,
+//!    `τ_k` the substep's start after `t^n`),
+//!    so that the impulses are centred in time and momentum is exchanged exactly (the part
+//!    still on its way is [`ImpactModel::momentum_in_flight`]). The friction heat of the
+//!    substeps adds up.
 //! 5. The substrate runs its Lagrangian phase (which applies the gathered forces) and its
 //!    remap over `Δt`; the heat model takes the step.
 //!
@@ -378,10 +383,7 @@ impl ImpactModel {
             *w = m * f;
         }
         let mut coupling = self.couple(Window::New, false)?;
-        let mut dt = self
-            .substrate_dt
-            .min(THERMAL_SAFETY * self.heat.stable_time_step())
-            .min(self.last.euler_dt);
+        let mut dt = self.substrate_limit();
         if !self.subcycling {
             dt = dt.min(self.cfl * estimate.dt).min(coupling.lagrange_dt);
         }
@@ -545,15 +547,20 @@ impl ImpactModel {
             .compute_in(&lag, &eul, self.solid.last_dt(), window)?)
     }
 
+    /// The substrate's step limit (s): its own stable step, the conduction's and the
+    /// coupling's on the substrate side (from the last coupling evaluation).
+    fn substrate_limit(&self) -> f64 {
+        self.substrate_dt
+            .min(THERMAL_SAFETY * self.heat.stable_time_step())
+            .min(self.last.euler_dt)
+    }
+
     /// The steps the next [`ImpactModel::step`] would take from the present state: the
     /// substrate's step, the particle's and the number of particle substeps.
     pub fn planned_steps(&mut self) -> Result<StepPlan, ImpactError> {
         let estimate = self.solid.compute_forces()?;
         let particle = (self.cfl * estimate.dt).min(self.last.lagrange_dt);
-        let mut substrate = self
-            .substrate_dt
-            .min(THERMAL_SAFETY * self.heat.stable_time_step())
-            .min(self.last.euler_dt);
+        let mut substrate = self.substrate_limit();
         if !self.subcycling {
             substrate = substrate.min(particle);
         }

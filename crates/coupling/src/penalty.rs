@@ -274,6 +274,12 @@ impl Default for CouplingStep {
     }
 }
 
+/// Bilinear weights of a facet's four nodes at its parameters `(s, t)` (they sum to one).
+#[inline]
+fn facet_weights(s: f64, t: f64) -> [f64; 4] {
+    [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t]
+}
+
 #[inline]
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -447,7 +453,7 @@ impl PenaltyCoupling {
             .zip(&self.window_heat)
             .map(|(((o, &f), &[s, t]), &q)| PointView {
                 facet: f,
-                weights: [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t],
+                weights: facet_weights(s, t),
                 position: o.position,
                 area: if o.active { o.area } else { 0.0 },
                 active: o.active,
@@ -590,7 +596,7 @@ impl PenaltyCoupling {
             self.window_heat[p] += out.friction;
             let q = &self.facets[self.point_facet[p]];
             let [s, t] = self.point_param[p];
-            let w = [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t];
+            let w = facet_weights(s, t);
             for c in 0..4 {
                 self.lagrange_stiffness[q[c]] += w[c] * out.stiffness;
             }
@@ -639,19 +645,8 @@ impl PenaltyCoupling {
         lagrange_forces: &mut [[f64; 3]],
         euler_forces: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
-        self.scatter_weighted(lagrange_forces, euler_forces, 1.0)
-    }
-
-    /// [`PenaltyCoupling::scatter`] with the opposite forces on the grid nodes scaled by
-    /// `euler_weight` ([`PenaltyCoupling::scatter_euler`]).
-    pub fn scatter_weighted(
-        &self,
-        lagrange_forces: &mut [[f64; 3]],
-        euler_forces: &mut [[f64; 3]],
-        euler_weight: f64,
-    ) -> Result<(), CouplingError> {
         self.scatter_lagrange(lagrange_forces)?;
-        self.scatter_euler(euler_forces, euler_weight)
+        self.scatter_euler(euler_forces, 1.0)
     }
 
     /// Add the forces of the last [`PenaltyCoupling::compute`] to the surface nodes, in a
@@ -678,7 +673,7 @@ impl PenaltyCoupling {
             let f = out.force;
             let [s, t] = self.point_param[p];
             let q = &self.facets[self.point_facet[p]];
-            let w = [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t];
+            let w = facet_weights(s, t);
             for c in 0..4 {
                 let fl = &mut lagrange_forces[q[c]];
                 for d in 0..3 {
@@ -736,7 +731,7 @@ fn point_step(
 ) -> PointOutput {
     let x = |c: usize| lag.positions[q[c]];
     let v = |c: usize| lag.velocities[q[c]];
-    let w = [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t];
+    let w = facet_weights(s, t);
     let mut pos = [0.0; 3];
     let mut vs = [0.0; 3];
     for c in 0..4 {

@@ -490,7 +490,8 @@ fn centred_contact(
     let step = c.compute_in(&lag, &eul, 1e-3, window).unwrap();
     let mut fl = vec![[0.0; 3]; 4];
     let mut fe = vec![[0.0; 3]; g.node_count()];
-    c.scatter_weighted(&mut fl, &mut fe, weight).unwrap();
+    c.scatter_lagrange(&mut fl).unwrap();
+    c.scatter_euler(&mut fe, weight).unwrap();
     (step, fl, fe)
 }
 
