@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::MeshError;
 use crate::grid::RectilinearGrid;
+use crate::rz_grid::RzGrid;
 use crate::symmetry::Symmetry;
 
 /// Largest number of grid cells a request may produce (checked before allocating anything):
@@ -104,7 +105,7 @@ impl GridSpec {
     }
 
     /// Check the request and plan the cells of each side of each axis.
-    fn plan(&self) -> Result<Vec<[Side; 2]>, MeshError> {
+    fn plan_sides(&self) -> Result<Vec<[Side; 2]>, MeshError> {
         let h = self.spacing;
         positive("spacing", h)?;
         positive("half_width[0]", self.half_width[0])?;
@@ -144,16 +145,62 @@ impl GridSpec {
             Side::plan(2, h, self.refined_depth, self.depth, r)?,
             Side::plan(2, h, self.refined_height, self.void_height, r)?,
         ]);
-        let counts: Vec<f64> = sides.iter().map(|[a, b]| a.cells() + b.cells()).collect();
-        let total = counts.iter().product::<f64>();
-        if total > MAX_GRID_CELLS as f64 {
-            return Err(MeshError::TooManyCells {
-                requested: total.min(u64::MAX as f64) as u64,
-                limit: MAX_GRID_CELLS,
-            });
-        }
         Ok(sides)
     }
+
+    /// Plan the sides of all three axes and check the cell count of the 3D grid.
+    fn plan(&self) -> Result<Vec<[Side; 2]>, MeshError> {
+        let sides = self.plan_sides()?;
+        within_limit(sides.iter())?;
+        Ok(sides)
+    }
+
+    /// Number of cells of the axisymmetric grid [`GridSpec::build_rz`] would build, from the plan
+    /// alone (nothing is allocated).
+    pub fn planned_rz_cells(&self) -> Result<u64, MeshError> {
+        let sides = self.plan_rz()?;
+        Ok(within_limit(sides.iter())? as u64)
+    }
+
+    /// Build the axisymmetric r–z grid of the same substrate: the radial axis is this spec's x
+    /// axis from the impact axis outward (`half_width[0]`, `refined_half_width[0]`, graded as x
+    /// is; the spec's symmetry is not read), the axial axis is its z axis. The y fields are
+    /// not used.
+    pub fn build_rz(&self) -> Result<RzGrid, MeshError> {
+        let [radial, axial] = self.plan_rz()?;
+        let grid = RzGrid {
+            r: radial[1].nodes(),
+            z: axis(&axial[0], &axial[1]),
+        };
+        tracing::debug!(cells = ?grid.cells(), total = grid.cell_count(), "graded r-z grid");
+        Ok(grid)
+    }
+
+    /// Plan the radial side (x from 0 outward) and the axial sides (z) of the r–z grid and check
+    /// its cell count.
+    fn plan_rz(&self) -> Result<[[Side; 2]; 2], MeshError> {
+        let quarter = GridSpec {
+            symmetry: Symmetry::Quarter,
+            ..self.clone()
+        };
+        let sides = quarter.plan_sides()?;
+        let rz = [sides[0], sides[2]];
+        within_limit(rz.iter())?;
+        Ok(rz)
+    }
+}
+
+/// The number of cells of a grid with the planned sides, or [`MeshError::TooManyCells`] above
+/// [`MAX_GRID_CELLS`].
+fn within_limit<'a>(sides: impl Iterator<Item = &'a [Side; 2]>) -> Result<f64, MeshError> {
+    let total: f64 = sides.map(|[a, b]| a.cells() + b.cells()).product();
+    if total > MAX_GRID_CELLS as f64 {
+        return Err(MeshError::TooManyCells {
+            requested: total.min(u64::MAX as f64) as u64,
+            limit: MAX_GRID_CELLS,
+        });
+    }
+    Ok(total)
 }
 
 /// Check that the refined box `[b0, b1]` lies within the domain `[d0, d1]` along `axis`.

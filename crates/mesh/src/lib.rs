@@ -1,10 +1,10 @@
-//! Meshes of coldspray: hexahedral meshes of the Lagrangian bodies, rectilinear
-//! grids of the Eulerian substrate, node sets and surfaces, and VTK XML output, and
-//! the scaling of the hexahedron's hourglass control that both solvers share
-//! ([`hourglass`]). Nothing here knows about materials. The small pieces every crate
-//! shares live here too: the reference table of the hexahedron ([`HEX_NATURAL`],
-//! [`HEX_FACES`]), the `[f64; 3]` operations ([`vec3`]) and the atomic file write
-//! ([`io`]).
+//! Meshes of coldspray: hexahedral meshes of the Lagrangian bodies, rectilinear grids of
+//! the Eulerian substrate (3D, and r–z for the axisymmetric model), node sets and
+//! surfaces, and VTK XML output, and the scaling of the hexahedron's hourglass control
+//! that both solvers share ([`hourglass`]). Nothing here knows about materials. The
+//! small pieces every crate shares live here too: the reference table of the hexahedron
+//! ([`HEX_NATURAL`], [`HEX_FACES`]), the `[f64; 3]` operations ([`vec3`]) and the atomic
+//! file write ([`io`]).
 //!
 //! ```
 //! use coldspray_mesh::{Field, GridSpec, NamedField, Symmetry, sphere, write_vtu};
@@ -39,6 +39,7 @@ pub mod hex_mesh;
 pub mod hourglass;
 pub mod io;
 mod restrict;
+pub mod rz_grid;
 pub mod sphere;
 pub mod symmetry;
 pub mod vec3;
@@ -49,6 +50,7 @@ pub use error::MeshError;
 pub use graded_grid::GridSpec;
 pub use grid::RectilinearGrid;
 pub use hex_mesh::{HEX_FACES, HEX_NATURAL, HexMesh};
+pub use rz_grid::RzGrid;
 pub use sphere::sphere;
 pub use symmetry::Symmetry;
 pub use vtk::{Field, NamedField, PvdEntry, VtkError, write_pvd, write_vtr, write_vtu};
