@@ -12,10 +12,16 @@
 pub mod leakage;
 pub mod locate;
 pub mod penalty;
+pub mod rz_locate;
+pub mod rz_penalty;
 
 pub use leakage::{Leakage, material_volume_inside};
 pub use locate::{CellLocation, interpolate_cell_field, interpolate_cells};
 pub use penalty::{
     CellValues, CouplingEnergies, CouplingError, CouplingSettings, CouplingState, CouplingStep,
     EulerSide, LagrangeSide, PenaltyCoupling, PointState, PointView, Window,
+};
+pub use rz_locate::{RzCellLocation, interpolate_rz_cells};
+pub use rz_penalty::{
+    RzCouplingState, RzEulerSide, RzLagrangeSide, RzPenaltyCoupling, RzPointState, RzPointView,
 };

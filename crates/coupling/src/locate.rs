@@ -4,7 +4,7 @@ use coldspray_mesh::RectilinearGrid;
 
 /// Where a point sits in one axis: the interval index and the local coordinate in `[0, 1]`.
 #[inline]
-fn locate_axis(nodes: &[f64], x: f64) -> Option<(usize, f64)> {
+pub(crate) fn locate_axis(nodes: &[f64], x: f64) -> Option<(usize, f64)> {
     let n = nodes.len();
     if n < 2 || !(x >= nodes[0] && x <= nodes[n - 1]) {
         return None;
@@ -67,7 +67,7 @@ pub fn interpolate_cell_field(grid: &RectilinearGrid, field: &[f64], p: [f64; 3]
 /// second and the derivative of that weight along the axis (zero where the nearest centre
 /// holds).
 #[inline]
-fn dual_axis(nodes: &[f64], x: f64) -> (usize, usize, f64, f64) {
+pub(crate) fn dual_axis(nodes: &[f64], x: f64) -> (usize, usize, f64, f64) {
     let n = nodes.len() - 1;
     let c = |i: usize| 0.5 * (nodes[i] + nodes[i + 1]);
     if x <= c(0) {

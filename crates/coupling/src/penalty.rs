@@ -822,7 +822,7 @@ fn point_step(
 /// interpolated field, zero above it, unbounded where the field is flat and full (deep in
 /// material).
 #[inline]
-fn surface_depth(phi: f64, grad: [f64; 3]) -> f64 {
+pub(crate) fn surface_depth(phi: f64, grad: [f64; 3]) -> f64 {
     let g = dot(grad, grad).sqrt();
     if phi <= 0.5 {
         0.0
