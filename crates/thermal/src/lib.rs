@@ -23,7 +23,11 @@ pub mod melt;
 pub mod melt_watch;
 pub mod mixed_cells;
 pub mod properties;
+pub mod quad_conduction;
+pub mod rz_conduction;
 
+#[cfg(test)]
+mod rz_test_support;
 #[cfg(test)]
 mod test_support;
 
@@ -50,3 +54,5 @@ pub use mixed_cells::{
     CellMaterial, CellMaterialMut, MixtureChange, heat_mixed_cells, mixture_temperature_into,
 };
 pub use properties::{MAX_MATERIALS, ThermalMaterial};
+pub use quad_conduction::{QuadConduction, QuadStepReport};
+pub use rz_conduction::{RzBoundary, RzFace, RzGridConduction};
