@@ -35,6 +35,9 @@ use crate::grid_conduction::{
 use crate::hex_conduction::{HexConduction, element_conductance, gather};
 use crate::properties::{MAX_MATERIALS, ThermalMaterial};
 
+mod rz;
+pub use rz::{ImplicitQuadConduction, ImplicitRzGridConduction};
+
 /// When the Newton matrix `diag(C(T))/Δt + K` is refactorised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -44,7 +44,8 @@ pub use grid_conduction::{
 };
 pub use hex_conduction::{HexConduction, HexStepReport};
 pub use implicit::{
-    ImplicitGridConduction, ImplicitHexConduction, ImplicitReport, ImplicitSettings, JacobianUpdate,
+    ImplicitGridConduction, ImplicitHexConduction, ImplicitQuadConduction, ImplicitReport,
+    ImplicitRzGridConduction, ImplicitSettings, JacobianUpdate,
 };
 pub use melt::{
     MeltProfile, TimeAbove, grid_volume_above, max_temperature, melt_profile, volume_above,

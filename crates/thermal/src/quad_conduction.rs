@@ -537,6 +537,10 @@ impl QuadConduction {
             .map(|(m, &t)| m * c.enthalpy(t))
             .sum())
     }
+
+    pub(crate) fn gauss(&self) -> &QuadGauss {
+        &self.gauss
+    }
 }
 
 #[cfg(test)]
