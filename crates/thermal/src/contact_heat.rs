@@ -45,6 +45,9 @@ use crate::gap_conductance::{GapConductance, GapPair, effusivity_fraction, split
 use crate::grid_conduction::MaterialField;
 use crate::properties::ThermalMaterial;
 
+mod rz;
+pub use rz::{RzBodySide, RzContactPairs};
+
 /// The body's side of the contact: its surface facets and its nodes.
 #[derive(Clone, Copy, Debug)]
 pub struct BodySide<'a> {

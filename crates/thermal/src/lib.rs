@@ -33,6 +33,7 @@ mod test_support;
 
 pub use contact_heat::{
     BodySide, CellSide, ContactHeat, ContactPairs, ContactRule, ContactTotals, PairState,
+    RzBodySide, RzContactPairs,
 };
 pub use error::{Result, ThermalError};
 pub use gap_conductance::{

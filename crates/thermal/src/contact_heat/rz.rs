@@ -1,0 +1,272 @@
+//! Heat at the contact of the axisymmetric model: the coupling points of a body's outline
+//! ([`coldspray_coupling::RzPointView`], each standing for its surface of revolution
+//! `A = 2π r L / n_p`) paired with the r–z grid cells holding them, the friction heat split and
+//! the gap exchange, by the same rules as the 3D contact (the parent module's steps 1 to 5):
+//! a point's side `a` is its segment at `T_a = (1 − s) T_a0 + s T_a1`, with the share
+//! `w_n / Σ_p w_{p,n}` of each node's capacity; side `b` is the ring cell, at its mixture
+//! temperature, with `1 / N_c` of its capacity. What the body gains the cells lose, to the bit.
+
+use coldspray_coupling::{RzCellLocation, RzPointView};
+use coldspray_mesh::RzGrid;
+
+use super::{CellSide, ContactHeat, ContactRule, PairState};
+use crate::error::{Result, ThermalError, check_dt, check_len};
+use crate::gap_conductance::{GapPair, split_friction_heat};
+use crate::properties::ThermalMaterial;
+
+/// The body's side of an r–z contact: its outline segments and its nodes.
+#[derive(Clone, Copy, Debug)]
+pub struct RzBodySide<'a> {
+    /// The two nodes of each outline segment, as the coupling points name them.
+    pub segments: &'a [[usize; 2]],
+    /// Nodal temperature (K).
+    pub temperature: &'a [f64],
+    /// Nodal (ring) mass (kg).
+    pub mass: &'a [f64],
+    /// The body's material.
+    pub material: &'a ThermalMaterial,
+}
+
+/// The coupling points of one step of an r–z contact paired with the ring cells holding
+/// them, and the weights that share each node among the points.
+#[derive(Clone, Debug)]
+pub struct RzContactPairs {
+    node_share: Vec<f64>,
+    cell_points: Vec<u32>,
+    cells: Vec<usize>,
+    pairs: Vec<(RzPointView, usize)>,
+}
+
+impl RzContactPairs {
+    /// The pairing of an outline with `node_count` nodes, whose coupling points are `points`
+    /// on `segments`, with an r–z grid of `cell_count` cells.
+    pub fn new(
+        segments: &[[usize; 2]],
+        points: impl IntoIterator<Item = RzPointView>,
+        node_count: usize,
+        cell_count: usize,
+    ) -> Result<RzContactPairs> {
+        if let Some(&a) = segments.iter().flatten().find(|&&a| a >= node_count) {
+            return Err(ThermalError::InvalidParameter {
+                field: "contact segment node",
+                value: a as f64,
+                allowed: "a node index of the body",
+            });
+        }
+        let mut node_share = vec![0.0; node_count];
+        for p in points {
+            let Some(q) = segments.get(p.segment) else {
+                return Err(ThermalError::InvalidParameter {
+                    field: "contact point segment",
+                    value: p.segment as f64,
+                    allowed: "an index of the coupled outline's segments",
+                });
+            };
+            for (c, &a) in q.iter().enumerate() {
+                node_share[a] += p.weights[c];
+            }
+        }
+        Ok(RzContactPairs {
+            node_share,
+            cell_points: vec![0; cell_count],
+            cells: Vec::new(),
+            pairs: Vec::new(),
+        })
+    }
+
+    /// Pairs the points of this step with their cells of `grid`, forgetting the last pairing:
+    /// every point in contact or bringing friction heat, in the cell holding its position;
+    /// points outside the grid are left out.
+    pub fn pair(
+        &mut self,
+        grid: &RzGrid,
+        points: impl IntoIterator<Item = RzPointView>,
+    ) -> Result<()> {
+        check_len("contact cells", self.cell_points.len(), grid.cell_count())?;
+        for &c in &self.cells {
+            self.cell_points[c] = 0;
+        }
+        self.cells.clear();
+        self.pairs.clear();
+        for v in points
+            .into_iter()
+            .filter(|v| v.active || v.friction_heat > 0.0)
+        {
+            let Some(loc) = RzCellLocation::find(grid, v.position) else {
+                continue;
+            };
+            let c = loc.cell_index(grid);
+            if self.cell_points[c] == 0 {
+                self.cells.push(c);
+            }
+            self.cell_points[c] += 1;
+            self.pairs.push((v, c));
+        }
+        Ok(())
+    }
+
+    /// The pairs of the last pairing: the point and the linear index of its cell.
+    pub fn pairs(&self) -> &[(RzPointView, usize)] {
+        &self.pairs
+    }
+
+    /// The cells holding a paired point, each once.
+    pub fn cells(&self) -> &[usize] {
+        &self.cells
+    }
+
+    /// Number of points paired with cell `c`.
+    pub fn points_in(&self, c: usize) -> u32 {
+        self.cell_points[c]
+    }
+
+    /// Both sides of pair `i` of the last pairing.
+    pub fn state(&self, i: usize, body: &RzBodySide<'_>, cells: &CellSide<'_>) -> PairState {
+        let (v, c) = self.pairs[i];
+        let (mut t_a, mut c_a) = (0.0, 0.0);
+        for (n, &a) in body.segments[v.segment].iter().enumerate() {
+            t_a += v.weights[n] * body.temperature[a];
+            if self.node_share[a] > 0.0 {
+                c_a += v.weights[n] / self.node_share[a]
+                    * body.mass[a]
+                    * body.material.specific_heat.value(body.temperature[a]);
+            }
+        }
+        let t_b = cells.temperature[c];
+        let (mut c_b, mut dominant, mut dominant_mass) = (0.0, 0, 0.0);
+        for (m, mat) in cells.materials.iter().enumerate() {
+            let mass = cells.mass(m, c);
+            c_b += mass * mat.specific_heat.value(t_b);
+            if mass > dominant_mass {
+                dominant = m;
+                dominant_mass = mass;
+            }
+        }
+        c_b /= f64::from(self.cell_points[c]);
+        PairState {
+            t_a,
+            c_a,
+            t_b,
+            c_b,
+            dominant,
+        }
+    }
+
+    /// Friction heat (when `rule.friction_heating`) and gap heat (when `rule.gap`) of every
+    /// pair over `dt`: adds the body's part to `heat.node_heat` (J per node) and the cell's
+    /// part to `heat.cell_heat` (J per ring cell), and counts both in `heat.totals`.
+    pub fn exchange(
+        &self,
+        body: &RzBodySide<'_>,
+        cells: &CellSide<'_>,
+        rule: &ContactRule,
+        dt: f64,
+        heat: ContactHeat<'_>,
+    ) -> Result<()> {
+        check_dt(dt)?;
+        self.check(body, cells, &heat)?;
+        let ContactHeat {
+            node_heat,
+            cell_heat,
+            totals,
+        } = heat;
+        for (i, &(v, c)) in self.pairs.iter().enumerate() {
+            let s = self.state(i, body, cells);
+            let mut to_body = 0.0;
+            let mut to_cell = 0.0;
+            if rule.friction_heating && v.friction_heat > 0.0 {
+                if s.c_b > 0.0 {
+                    let f = rule.body_fraction(
+                        body.material,
+                        s.t_a,
+                        &cells.materials[s.dominant],
+                        s.t_b,
+                    );
+                    let (qa, qb) = split_friction_heat(v.friction_heat, f);
+                    to_body += qa;
+                    to_cell += qb;
+                    totals.friction_to_body += qa;
+                    totals.friction_to_cells += qb;
+                } else {
+                    to_body += v.friction_heat;
+                    totals.friction_to_body += v.friction_heat;
+                    totals.friction_without_cell += v.friction_heat;
+                }
+            }
+            if let Some(gap) = rule.gap.filter(|_| s.c_a > 0.0 && s.c_b > 0.0) {
+                let pair = GapPair {
+                    area: v.area,
+                    t_a: s.t_a,
+                    t_b: s.t_b,
+                    c_a: s.c_a,
+                    c_b: s.c_b,
+                };
+                let qg = gap.exchange(&pair, dt);
+                to_body += qg;
+                to_cell -= qg;
+                totals.gap_to_body += qg;
+            }
+            for (n, &a) in body.segments[v.segment].iter().enumerate() {
+                node_heat[a] += v.weights[n] * to_body;
+            }
+            cell_heat[c] += to_cell;
+        }
+        Ok(())
+    }
+
+    fn check(
+        &self,
+        body: &RzBodySide<'_>,
+        cells: &CellSide<'_>,
+        heat: &ContactHeat<'_>,
+    ) -> Result<()> {
+        let nodes = self.node_share.len();
+        check_len("contact node temperature", nodes, body.temperature.len())?;
+        check_len("contact node mass", nodes, body.mass.len())?;
+        check_len("contact node heat", nodes, heat.node_heat.len())?;
+        let n = self.cell_points.len();
+        check_len("contact cell temperature", n, cells.temperature.len())?;
+        check_len("contact cell volume", n, cells.volume.len())?;
+        check_len("contact cell heat", n, heat.cell_heat.len())?;
+        check_len(
+            "contact materials",
+            cells.materials.len(),
+            cells.fields.len(),
+        )?;
+        if cells.materials.is_empty() {
+            return Err(ThermalError::InvalidParameter {
+                field: "contact materials",
+                value: 0.0,
+                allowed: "at least one material of the grid",
+            });
+        }
+        for f in cells.fields {
+            check_len("contact volume fraction", n, f.volume_fraction.len())?;
+            if let Some(d) = f.density {
+                check_len("contact density", n, d.len())?;
+            }
+        }
+        if let Some(&a) = body.segments.iter().flatten().find(|&&a| a >= nodes) {
+            return Err(ThermalError::InvalidParameter {
+                field: "contact segment node",
+                value: a as f64,
+                allowed: "a node index of the body",
+            });
+        }
+        if let Some(&(v, _)) = self
+            .pairs
+            .iter()
+            .find(|(v, _)| v.segment >= body.segments.len())
+        {
+            return Err(ThermalError::InvalidParameter {
+                field: "contact point segment",
+                value: v.segment as f64,
+                allowed: "an index of the coupled outline's segments",
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;
