@@ -516,6 +516,32 @@ impl QuadConduction {
         check_finite("node", out)
     }
 
+    /// Adds nodal heat `heat[a]` (J: a conduction increment, gap or friction heat) to the
+    /// elements around each node in proportion to their shares of its lumped mass,
+    /// `Q_e = Σ_{a ∈ e} (m_{e,a} / M_a) Q_a`, through each element's enthalpy, for a solid that
+    /// keeps its temperatures per element; `Σ_e Q_e = Σ_a Q_a` and a node without heat changes
+    /// nothing.
+    pub fn add_nodal_heat_to_elements(&self, element: &mut [f64], heat: &[f64]) -> Result<()> {
+        check_len("element temperature", self.element_count(), element.len())?;
+        check_len("heat", self.node_count(), heat.len())?;
+        let c = &self.material.specific_heat;
+        let nm = &self.node_mass;
+        element
+            .par_iter_mut()
+            .zip(self.elements.par_iter())
+            .zip(self.shares.par_iter().zip(self.element_mass.par_iter()))
+            .for_each(|((t, el), (s, &m))| {
+                let q: f64 = (0..4)
+                    .filter(|&l| heat[el[l]] != 0.0 && nm[el[l]] > 0.0)
+                    .map(|l| s[l] / nm[el[l]] * heat[el[l]])
+                    .sum();
+                if q != 0.0 && m > 0.0 {
+                    *t = c.heat(*t, q / m);
+                }
+            });
+        check_finite("element", element)
+    }
+
     /// Nodal heat capacity `M_a c_p(T_a)` (J/K) into `out` (for the gap exchange).
     pub fn heat_capacity_into(&self, temperature: &[f64], out: &mut [f64]) -> Result<()> {
         check_len("temperature", self.node_count(), temperature.len())?;

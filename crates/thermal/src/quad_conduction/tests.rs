@@ -225,7 +225,34 @@ fn element_node_transfers_conserve_enthalpy() {
     body.add_element_heat(&mut t, &q).unwrap();
     let gained = body.total_enthalpy(&t).unwrap() - hn;
     let given: f64 = q.iter().sum();
-    assert!((gained - given).abs() < 1e-9 * given, "{gained} vs {given}");
+    assert!(
+        (gained - given).abs() < 1e-12 * given,
+        "{gained} vs {given}"
+    );
+    // Nodal heat reaches the elements in full, and only those around a heated node.
+    let mut qn = vec![0.0; nodes.len()];
+    qn[7] = 3e-9;
+    qn[0] = 1e-9;
+    let mut te2 = te.clone();
+    body.add_nodal_heat_to_elements(&mut te2, &qn).unwrap();
+    let he2: f64 = te2
+        .iter()
+        .zip(body.element_masses())
+        .map(|(&t, m)| m * c.enthalpy(t))
+        .sum();
+    let (e_nodes, e_elements) = (
+        (gained - given).abs() / given,
+        ((he2 - he) - 4e-9).abs() / 4e-9,
+    );
+    eprintln!(
+        "quad transfers: element heat to nodes, relative error {e_nodes:.2e}; nodal heat to elements {e_elements:.2e}"
+    );
+    assert!(e_elements < 1e-12, "{} vs 4e-9", he2 - he);
+    for (e, el) in elements.iter().enumerate() {
+        if !el.contains(&7) && !el.contains(&0) {
+            assert_eq!(te2[e], te[e]);
+        }
+    }
 }
 
 #[test]
