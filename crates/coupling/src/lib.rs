@@ -24,4 +24,5 @@ pub use penalty::{
 pub use rz_locate::{RzCellLocation, interpolate_rz_cells};
 pub use rz_penalty::{
     RzCouplingState, RzEulerSide, RzLagrangeSide, RzPenaltyCoupling, RzPointState, RzPointView,
+    orient_outline,
 };

@@ -129,6 +129,34 @@ fn axpy(a: f64, x: [f64; 2], y: [f64; 2]) -> [f64; 2] {
     [a * x[0] + y[0], a * x[1] + y[1]]
 }
 
+/// The outline `segments` oriented as the coupling needs them (the body on the left from `a`
+/// to `b`, the outward normal `(Δz, −Δr)/L`): every segment reversed when the signed area
+/// `½ Σ (r_a z_b − r_b z_a)` of the outline is negative. For an outline that runs from the axis
+/// back to the axis (a particle's or a rod's section) the closing piece along the axis adds no
+/// area, so the sign is that of the section; the segments must follow each other consistently.
+pub fn orient_outline(
+    positions: &[[f64; 2]],
+    segments: &[[usize; 2]],
+) -> Result<Vec<[usize; 2]>, CouplingError> {
+    let mut twice_area = 0.0;
+    for (f, q) in segments.iter().enumerate() {
+        if let Some(&node) = q.iter().find(|&&n| n >= positions.len()) {
+            return Err(CouplingError::FacetNode {
+                facet: f,
+                node,
+                nodes: positions.len(),
+            });
+        }
+        let (a, b) = (positions[q[0]], positions[q[1]]);
+        twice_area += a[0] * b[1] - b[0] * a[1];
+    }
+    Ok(if twice_area < 0.0 {
+        segments.iter().map(|&[a, b]| [b, a]).collect()
+    } else {
+        segments.to_vec()
+    })
+}
+
 /// The penalty coupling between one Lagrangian outline and the Eulerian material of an r–z grid.
 #[derive(Clone, Debug)]
 pub struct RzPenaltyCoupling {

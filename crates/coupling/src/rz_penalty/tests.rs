@@ -578,3 +578,33 @@ fn bad_input_names_the_field() {
         })
     ));
 }
+
+#[test]
+fn a_reversed_outline_is_oriented_back_and_feels_the_same_forces() {
+    let block = half_space(2.5, 1e9);
+    let (pos, seg) = half_disk(1.0, 3.0, 12);
+    assert_eq!(orient_outline(&pos, &seg).unwrap(), seg);
+    let reversed: Vec<[usize; 2]> = seg.iter().rev().map(|&[a, b]| [b, a]).collect();
+    let fixed = orient_outline(&pos, &reversed).unwrap();
+    assert!(fixed.iter().all(|&[a, b]| seg.contains(&[a, b])));
+    let vel = vec![[0.0, -5.0]; pos.len()];
+    let mut a = RzPenaltyCoupling::new(&seg, pos.len(), CouplingSettings::default()).unwrap();
+    let mut b = RzPenaltyCoupling::new(&fixed, pos.len(), CouplingSettings::default()).unwrap();
+    let mut wrong =
+        RzPenaltyCoupling::new(&reversed, pos.len(), CouplingSettings::default()).unwrap();
+    let (mut fa, mut fb, mut fw) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..5 {
+        fa = step_on(&mut a, &block, &pos, &vel, &seg, 1e-3).1;
+        fb = step_on(&mut b, &block, &pos, &vel, &fixed, 1e-3).1;
+        fw = step_on(&mut wrong, &block, &pos, &vel, &reversed, 1e-3).1;
+    }
+    let up = |f: &[[f64; 2]]| f.iter().map(|v| v[1]).sum::<f64>();
+    assert!(up(&fa) > 0.0, "the material pushes the sphere up");
+    assert!((up(&fa) - up(&fb)).abs() <= 1e-12 * up(&fa));
+    // Reversed, the normals point inwards and a sphere moving down feels nothing.
+    assert_eq!(up(&fw), 0.0);
+    assert!(matches!(
+        orient_outline(&pos, &[[0, 99]]),
+        Err(CouplingError::FacetNode { node: 99, .. })
+    ));
+}
