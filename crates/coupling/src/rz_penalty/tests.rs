@@ -608,3 +608,40 @@ fn a_reversed_outline_is_oriented_back_and_feels_the_same_forces() {
         Err(CouplingError::FacetNode { node: 99, .. })
     ));
 }
+
+/// Axial force on a sphere (a half disk's outline in `m` chords) pushed a depth `δ` into a
+/// full block, against `α K δ ∫ n_z² dA / h = α K δ (2π R²/3) / h` over the lower hemisphere
+/// (each point pushed `δ |n_z|` along its normal): the relative error of the chord outline.
+fn sphere_force_error(m: usize) -> f64 {
+    let k = 2e9;
+    let block = filled(k, 1.0);
+    let (pos, seg) = half_disk(1.0, 2.0, m);
+    let mut c = RzPenaltyCoupling::new(&seg, pos.len(), frictionless()).unwrap();
+    let vel = vec![[0.0, -1.0]; pos.len()];
+    let mut fl = Vec::new();
+    for _ in 0..10 {
+        fl = step_on(&mut c, &block, &pos, &vel, &seg, 1e-3).1;
+    }
+    let delta = 10.0 * 1e-3;
+    let exact = k * delta * 2.0 * PI / 3.0;
+    let fz: f64 = fl.iter().map(|f| f[1]).sum();
+    (fz - exact).abs() / exact
+}
+
+#[test]
+fn a_sphere_pressed_into_a_block_feels_the_analytic_penalty_force_at_second_order() {
+    let ms = [8, 16, 32];
+    let errs: Vec<f64> = ms.iter().map(|&m| sphere_force_error(m)).collect();
+    for w in 0..ms.len() - 1 {
+        let order = (errs[w] / errs[w + 1]).log2();
+        eprintln!(
+            "r-z sphere force: {} -> {} chords: relative error {:.3e} -> {:.3e}, order {order:.2}",
+            ms[w],
+            ms[w + 1],
+            errs[w],
+            errs[w + 1]
+        );
+        assert!(order > 1.8 && order < 2.3, "observed order {order}");
+    }
+    assert!(errs[2] < 1e-3, "relative error {}", errs[2]);
+}
