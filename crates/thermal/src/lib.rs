@@ -25,6 +25,7 @@ pub mod mixed_cells;
 pub mod properties;
 pub mod quad_conduction;
 pub mod rz_conduction;
+pub mod rz_melt;
 
 #[cfg(test)]
 mod rz_test_support;
@@ -58,3 +59,4 @@ pub use mixed_cells::{
 pub use properties::{MAX_MATERIALS, ThermalMaterial};
 pub use quad_conduction::{QuadConduction, QuadStepReport};
 pub use rz_conduction::{RzBoundary, RzFace, RzGridConduction};
+pub use rz_melt::{RzLine, rz_grid_volume_above, rz_melt_profile};
