@@ -31,6 +31,7 @@ use crate::locate::{CellLocation, interpolate_cell_field, interpolate_cells};
 mod point;
 
 use point::point_step;
+pub(crate) use point::surface_depth;
 
 /// Parameters of the penalty coupling.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -23,12 +23,18 @@ pub mod melt;
 pub mod melt_watch;
 pub mod mixed_cells;
 pub mod properties;
+pub mod quad_conduction;
+pub mod rz_conduction;
+pub mod rz_melt;
 
+#[cfg(test)]
+mod rz_test_support;
 #[cfg(test)]
 mod test_support;
 
 pub use contact_heat::{
     BodySide, CellSide, ContactHeat, ContactPairs, ContactRule, ContactTotals, PairState,
+    RzBodySide, RzContactPairs,
 };
 pub use error::{Result, ThermalError};
 pub use gap_conductance::{
@@ -40,7 +46,8 @@ pub use grid_conduction::{
 };
 pub use hex_conduction::{HexConduction, HexStepReport};
 pub use implicit::{
-    ImplicitGridConduction, ImplicitHexConduction, ImplicitReport, ImplicitSettings, JacobianUpdate,
+    ImplicitGridConduction, ImplicitHexConduction, ImplicitQuadConduction, ImplicitReport,
+    ImplicitRzGridConduction, ImplicitSettings, JacobianUpdate,
 };
 pub use melt::{
     MeltProfile, TimeAbove, grid_volume_above, max_temperature, melt_profile, volume_above,
@@ -50,3 +57,6 @@ pub use mixed_cells::{
     CellMaterial, CellMaterialMut, MixtureChange, heat_mixed_cells, mixture_temperature_into,
 };
 pub use properties::{MAX_MATERIALS, ThermalMaterial};
+pub use quad_conduction::{QuadConduction, QuadStepReport};
+pub use rz_conduction::{RzBoundary, RzFace, RzGridConduction};
+pub use rz_melt::{RzLine, rz_grid_volume_above, rz_melt_profile};

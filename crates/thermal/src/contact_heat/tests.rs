@@ -96,8 +96,7 @@ impl Case {
             fields: &fields,
             materials: &self.materials,
         };
-        let (mut qn, mut qc, mut totals) =
-            (vec![0.0; 8], vec![0.0; 4], ContactTotals::default());
+        let (mut qn, mut qc, mut totals) = (vec![0.0; 8], vec![0.0; 4], ContactTotals::default());
         let heat = ContactHeat {
             node_heat: &mut qn,
             cell_heat: &mut qc,
