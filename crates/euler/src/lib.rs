@@ -44,6 +44,7 @@ mod par;
 mod pure_rows;
 mod quiet;
 pub mod remap;
+pub mod rz;
 mod scratch;
 pub mod settings;
 pub mod snapshot;
