@@ -2,22 +2,26 @@
 //!
 //! - Cell (ring) `(i, k)` of widths `h_r`, `h_z`, mid radius `r̄ = (r_i + r_{i+1})/2` and ring
 //!   volume `V = 2π r̄ h_r h_z`, corners `a = 0..4` at `(i, k), (i+1, k), (i+1, k+1), (i, k+1)`
-//!   with signs `s_r = (−1, 1, 1, −1)`, `s_z = (−1, −1, 1, 1)`. Face velocities are the means of
-//!   their two nodes: `u_L, u_R` (radial, at `r_i`, `r_{i+1}`), `w_B, w_T` (axial).
-//! - Strain rates: `D_rr = (u_R − u_L)/h_r`, `D_zz = (w_T − w_B)/h_z`, the hoop rate
-//!   `D_θθ = (u_L + u_R)/(2 r̄)`, `2 D_rz = ∂v_r/∂z + ∂v_z/∂r` (one-point), spin
-//!   `W_rz = ½(∂v_r/∂z − ∂v_z/∂r)`. Then `D_rr + D_θθ = 2(r_{i+1} u_R − r_i u_L)/(r_{i+1}² − r_i²)`:
+//!   with signs `s_r = (−1, 1, 1, −1)`, `s_z = (−1, −1, 1, 1)` and ring weights `w_a`
+//!   ([`ring_weights`]: `w_L` at the inner corners 0, 3, `w_R` at the outer ones). Face
+//!   velocities: `u_L, u_R` the means of the radial faces' two nodes, `w_B, w_T` the
+//!   ring-weighted `w_L w_inner + w_R w_outer` of the axial faces' (the exact fluxes of the
+//!   bilinear velocity field).
+//! - Strain rates, the ring-volume averages of those of the bilinear field:
+//!   `D_rr = (u_R − u_L)/h_r`, `D_zz = (w_T − w_B)/h_z`, the hoop rate `D_θθ = (u_L + u_R)/(2 r̄)`,
+//!   `∂v_r/∂z = (w_L (v_3 − v_0) + w_R (v_2 − v_1)) / h_z` (radial components), `∂v_z/∂r` the mean of its
+//!   two rows, `2 D_rz = ∂v_r/∂z + ∂v_z/∂r`, spin `W_rz = ½(∂v_r/∂z − ∂v_z/∂r)`. Then `D_rr + D_θθ = 2(r_{i+1} u_R − r_i u_L)/(r_{i+1}² − r_i²)`:
 //!   the volume rate of the ring is exactly the flux through its faces. The Lagrangian
 //!   volume is `V + Φ_R − Φ_L + Φ_T − Φ_B` with the faces' swept ring volumes
 //!   ([`swept_radial`], [`swept_axial`]), the same the remap moves, so after the two sweeps
 //!   every cell holds its own volume again.
 //! - Nodal forces: the virtual power of the cell stress, `f_a = −V σ : ∂D/∂v_a`,
-//!   `f_r = −V (σ_rr s_r/(2h_r) + σ_θθ/(4 r̄) + σ_rz s_z/(2h_z))`,
-//!   `f_z = −V (σ_zz s_z/(2h_z) + σ_rz s_r/(2h_r))` (the volume-weighted axisymmetric
+//!   `f_r = −V (σ_rr s_r/(2h_r) + σ_θθ/(4 r̄) + σ_rz w_a s_z/h_z)`,
+//!   `f_z = −V (σ_zz w_a s_z/h_z + σ_rz s_r/(2h_r))` (the volume-weighted axisymmetric
 //!   formulation with its hoop term; a uniform pressure is in equilibrium exactly), with
 //!   `σ = Σ φ_m (s_m − p_m I) − q I`.
 //! - Hourglass: the mode `Γ = s_r s_z` (orthogonal to every linear field on the
-//!   rectangle), rates `h = Σ_a Γ_a v_a`, forces `−C h Γ_a`. The ring is read as `2π r̄/√A`
+//!   rectangle; the ring weighting gives it a little stiffness of its own), rates `h = Σ_a Γ_a v_a`, forces `−C h Γ_a`. The ring is read as `2π r̄/√A`
 //!   boxes of width `√A` (`A = h_r h_z`), each with the 3D cell's coefficient
 //!   `κ ρc A / 4` ([`coldspray_mesh::hourglass::viscous_coefficient`]) on its in-plane mode,
 //!   so [`hourglass_coefficient`] `C = 4 (2π r̄/√A) κ ρc A / 4` resists that mode with the
@@ -66,13 +70,15 @@ pub fn swept_axial(area: f64, w: f64, dt: f64) -> f64 {
     area * w * dt
 }
 
-/// Shares `(w_L, w_R)` of a ring `[r0, r1]`'s mass lumped to its inner and outer nodes (each
-/// split in half between its two nodes along z): the volume fractions of the inner and outer
-/// half rings, `w_L = (r̄² − r0²)/(r1² − r0²)`, `w_R = 1 − w_L` (on the axis ¼ and ¾).
+/// Shares `(w_L, w_R)` of a ring `[r0, r1]` at its inner and outer nodes: the ring-volume
+/// averages of the linear hat functions, `w_L = ∫ φ_L r dr / ∫ r dr = (2 r0 + r1)/(3 (r0 + r1))`,
+/// `w_R = 1 − w_L` (⅓ and ⅔ on the axis). They lump the mass (the row sums of the
+/// consistent ring mass matrix, half to each node along z), weigh the axial face velocity
+/// (`A (w_L w_0 + w_R w_1)` is the exact flux of a velocity linear in r) and the z-gradients,
+/// so the forces of a stress varying along z accelerate every node of a row alike.
 #[inline]
 pub fn ring_weights(r0: f64, r1: f64) -> (f64, f64) {
-    let rm = 0.5 * (r0 + r1);
-    let wl = (rm * rm - r0 * r0) / (r1 * r1 - r0 * r0);
+    let wl = (2.0 * r0 + r1) / (3.0 * (r0 + r1));
     (wl, 1.0 - wl)
 }
 
@@ -142,12 +148,13 @@ pub(crate) fn corners(g: &RzGrid, i: usize, k: usize) -> [usize; 4] {
 /// Rates of cell `(i, k)` from its corner velocities: `[D_rr, D_zz, D_θθ, D_rz]`, the spin
 /// `W_rz` and the face velocities `[u_L, u_R, w_B, w_T]`.
 #[inline]
-fn rates(v: &[[f64; 2]; 4], hr: f64, hz: f64, r_mid: f64) -> ([f64; 4], f64, [f64; 4]) {
+fn rates(v: &[[f64; 2]; 4], hr: f64, hz: f64, r_mid: f64, wl: f64) -> ([f64; 4], f64, [f64; 4]) {
+    let wr = 1.0 - wl;
     let ul = 0.5 * (v[0][0] + v[3][0]);
     let ur = 0.5 * (v[1][0] + v[2][0]);
-    let wb = 0.5 * (v[0][1] + v[1][1]);
-    let wt = 0.5 * (v[2][1] + v[3][1]);
-    let dvr_dz = (0.5 * (v[2][0] + v[3][0]) - 0.5 * (v[0][0] + v[1][0])) / hz;
+    let wb = wl * v[0][1] + wr * v[1][1];
+    let wt = wl * v[3][1] + wr * v[2][1];
+    let dvr_dz = (wl * (v[3][0] - v[0][0]) + wr * (v[2][0] - v[1][0])) / hz;
     let dvz_dr = (0.5 * (v[1][1] + v[2][1]) - 0.5 * (v[0][1] + v[3][1])) / hr;
     (
         [
@@ -183,6 +190,7 @@ impl RzEulerSolver {
         let eps = self.settings.cutoff_fraction;
         let kappa = self.settings.hourglass;
         let nm = mats.len();
+        let wl = &self.wl;
         let press = &mut self.scratch.pressure;
         // Pressures first (stored for the energy update), per material.
         for (m, p) in press.iter_mut().enumerate() {
@@ -240,13 +248,14 @@ impl RzEulerSolver {
                 let gam: [f64; 4] = std::array::from_fn(|a| SR[a] * SZ[a]);
                 let hg: [f64; 2] =
                     std::array::from_fn(|d| (0..4).map(|a| gam[a] * cv[a][d]).sum::<f64>());
+                let wa = [wl[i], 1.0 - wl[i], 1.0 - wl[i], wl[i]];
                 for a in 0..4 {
                     out.corner[a] = [
                         -v * (sig[0] * SR[a] / (2.0 * hr)
                             + sig[2] / (4.0 * r_mid)
-                            + sig[3] * SZ[a] / (2.0 * hz))
+                            + sig[3] * wa[a] * SZ[a] / hz)
                             - cc * hg[0] * gam[a],
-                        -v * (sig[1] * SZ[a] / (2.0 * hz) + sig[3] * SR[a] / (2.0 * hr))
+                        -v * (sig[1] * wa[a] * SZ[a] / hz + sig[3] * SR[a] / (2.0 * hr))
                             - cc * hg[1] * gam[a],
                     ];
                 }
@@ -414,7 +423,7 @@ impl RzEulerSolver {
         let (hr, hz) = (g.spacing(0, i), g.spacing(1, k));
         let r_mid = 0.5 * (g.r[i] + g.r[i + 1]);
         let v_cell = g.cell_volume(i, k);
-        let (d, w, faces) = rates(v, hr, hz, r_mid);
+        let (d, w, faces) = rates(v, hr, hz, r_mid, self.wl[i]);
         let jac = jacobian(g, i, k, faces, dt);
         out.error = None;
         out.work = 0.0;

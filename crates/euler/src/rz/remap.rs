@@ -4,8 +4,9 @@
 //!
 //! Cell sweep along `d`: the volume through a face is its swept ring volume over the step
 //! ([`super::swept_radial`]: `π h_z ((r + u dt)² − r²)` for a cylindrical face, zero on the
-//! axis; [`super::swept_axial`]: `A w dt` for an annular one), `u`, `w` the means of the
-//! face's two node velocities, the same volumes that set the Lagrangian volumes. The donor
+//! axis; [`super::swept_axial`]: `A w dt` for an annular one), `u` the mean of the face's two
+//! node velocities, `w` their ring-weighted mean ([`super::ring_weights`]), the same volumes
+//! that set the Lagrangian volumes. The donor
 //! gives each material its share: all of it in a pure cell, in a mixed cell the ring
 //! volume of the fluxed slab (the part of the donor next to the face holding the fluxed
 //! fraction of its ring volume) on the material side of its Youngs line ([`super::plic`]),
@@ -191,10 +192,11 @@ struct Sweep<'a> {
     mv: &'a [[f64; 2]],
     vol: &'a [Vec<f64>],
     mass: &'a [Vec<f64>],
-    q: Vec<[&'a [f64]; RZ_SPECIFIC]>,
+    q: [[&'a [f64]; RZ_SPECIFIC]; MAX_MATERIALS],
     void: &'a [f64],
     line: &'a [Vec<[f64; 3]>],
     xc: &'a [f64],
+    wl: &'a [f64],
 }
 
 impl Sweep<'_> {
@@ -232,7 +234,8 @@ impl Sweep<'_> {
             let u = 0.5 * (self.mv[l + s * t][0] + self.mv[l + s * (t + 1)][0]);
             swept_radial(g.r[l], u, self.dt, g.spacing(1, t))
         } else {
-            let w = 0.5 * (self.mv[t + s * l][1] + self.mv[t + 1 + s * l][1]);
+            let wl = self.wl[t];
+            let w = wl * self.mv[t + s * l][1] + (1.0 - wl) * self.mv[t + 1 + s * l][1];
             swept_axial(g.axial_face_area(t), w, self.dt)
         };
         if phi == 0.0 {
@@ -530,23 +533,19 @@ impl RzEulerSolver {
                 });
             }
         }
-        let q: Vec<[&[f64]; RZ_SPECIFIC]> = self
-            .cells
-            .materials
-            .iter()
-            .map(|f| {
-                let s = &f.stress;
-                [
-                    &f.energy[..],
-                    &f.plastic_strain[..],
-                    &f.temperature[..],
-                    &s[0][..],
-                    &s[1][..],
-                    &s[2][..],
-                    &s[3][..],
-                ]
-            })
-            .collect();
+        let mut q: [[&[f64]; RZ_SPECIFIC]; MAX_MATERIALS] = [[&[]; RZ_SPECIFIC]; MAX_MATERIALS];
+        for (qm, f) in q.iter_mut().zip(&self.cells.materials) {
+            let s = &f.stress;
+            *qm = [
+                &f.energy[..],
+                &f.plastic_strain[..],
+                &f.temperature[..],
+                &s[0][..],
+                &s[1][..],
+                &s[2][..],
+                &s[3][..],
+            ];
+        }
         let view = Sweep {
             g,
             d,
@@ -562,6 +561,7 @@ impl RzEulerSolver {
             void: &sc.void_vol,
             line: &rs.line,
             xc: &rs.xc[d],
+            wl: &self.wl,
         };
         let (nl, nt) = if d == 0 { (nr + 1, nz) } else { (nz + 1, nr) };
         // Faces: index l + nl t along r, t + nr l along z (so both are the face's own index).
@@ -607,7 +607,6 @@ impl RzEulerSolver {
                 }
             }
         }
-        drop(view);
         for c in 0..nc {
             let n = &rs.next[c];
             let mut mt = 0.0;
