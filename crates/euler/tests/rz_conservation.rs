@@ -277,3 +277,107 @@ fn a_ring_in_a_divergence_free_radial_flow_follows_it() {
     // Measured below 0.01 cells; the issue asks for two cells.
     assert!(outer_err < 0.5, "outer edge {outer_err} cells off");
 }
+
+/// A copper slug driven into a PEEK substrate (two materials, mixed cells at the contact,
+/// the PEEK cut-off active, a non-reflecting outer face, outflow at the top, fixed bottom):
+/// each material's mass to round-off and the axial momentum against the ledger.
+#[test]
+fn a_copper_slug_into_peek_keeps_each_mass_and_the_axial_momentum_ledger() {
+    let grid = RzGrid::uniform([24, 40], 24.0 * H, [-20.0 * H, 20.0 * H]);
+    let bc = RzBoundaries::all(Boundary::NonReflecting)
+        .with_bottom(Boundary::Fixed)
+        .with_top(Boundary::Outflow);
+    let mut e = RzEulerSolver::new(
+        grid,
+        vec![testing::peek(), testing::copper()],
+        bc,
+        EulerSettings::default(),
+    )
+    .unwrap();
+    e.fill(0, |x| x[1] < 0.0, 4, init([0.0; 2])).unwrap();
+    e.fill(
+        1,
+        |x| x[0] < 4.3 * H && x[1] > 0.2 * H && x[1] < 12.4 * H,
+        4,
+        init([0.0, -300.0]),
+    )
+    .unwrap();
+    let c0 = e.conservation();
+    for _ in 0..200 {
+        let dt = e.stable_time_step().dt.min(e.last_stable_step().dt);
+        e.step(dt).unwrap();
+    }
+    let c = e.conservation();
+    let mass_err: [f64; 2] =
+        std::array::from_fn(|m| (c.mass[m] + c.outflow_mass[m] - c0.mass[m]).abs() / c0.mass[m]);
+    let p_err = (c.axial_momentum - c.expected_axial_momentum(c0.axial_momentum)).abs()
+        / c0.axial_momentum.abs();
+    let energy = (c.kinetic_energy
+        + c.internal_energy
+        + c.hourglass_work
+        + c.remap_kinetic_loss
+        + c.constraint_kinetic
+        + c.outflow_energy
+        - c.boundary_work
+        - c0.kinetic_energy)
+        / c0.kinetic_energy;
+    let mixed = (0..e.grid().cell_count())
+        .filter(|&cc| {
+            let f = &e.cells().materials;
+            f[0].volume_fraction[cc] > 1e-3 && f[1].volume_fraction[cc] > 1e-3
+        })
+        .count();
+    eprintln!(
+        "slug into PEEK: mass errors {:.1e} / {:.1e}, axial momentum error {p_err:.1e}, energy balance {:+.2} %, {mixed} cells holding both, {} torn last step, t = {:.1} ns",
+        mass_err[0],
+        mass_err[1],
+        100.0 * energy,
+        e.tensile_failures(),
+        e.time() * 1e9
+    );
+    assert!(mixed > 0);
+    assert!(
+        mass_err.iter().all(|&x| x < 1e-13),
+        "mass errors {mass_err:?}"
+    );
+    assert!(p_err < 1e-12, "axial momentum error {p_err}");
+    assert!(energy.abs() < 0.05, "energy balance {energy}");
+}
+
+/// The same run on one and on two threads gives the same bits.
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let grid = RzGrid::uniform([12, 20], 12.0 * H, [-10.0 * H, 10.0 * H]);
+            let bc = RzBoundaries::all(Boundary::NonReflecting).with_top(Boundary::Outflow);
+            let mut e = RzEulerSolver::new(
+                grid,
+                vec![testing::peek(), testing::copper()],
+                bc,
+                EulerSettings::default(),
+            )
+            .unwrap();
+            e.fill(0, |x| x[1] < 0.0, 2, init([0.0; 2])).unwrap();
+            e.fill(
+                1,
+                |x| x[0] < 3.3 * H && x[1] > 0.1 * H && x[1] < 6.4 * H,
+                2,
+                init([0.0, -300.0]),
+            )
+            .unwrap();
+            for _ in 0..40 {
+                let dt = e.stable_time_step().dt.min(e.last_stable_step().dt);
+                e.step(dt).unwrap();
+            }
+            (e.cells().clone(), e.velocities().to_vec())
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.0 == b.0, "cell states differ");
+    assert!(a.1 == b.1, "velocities differ");
+}

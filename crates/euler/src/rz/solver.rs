@@ -480,6 +480,17 @@ impl RzEulerSolver {
             .collect()
     }
 
+    /// `(Σ φ_m, Σ φ_m K_m)` of cell `c` (–, Pa), `K_m` the tangent bulk modulus at the
+    /// material's density: the fields a penalty coupling reads, as the 3D solver's
+    /// [`crate::EulerSolver::material_fraction`] and
+    /// [`crate::EulerSolver::weighted_bulk_modulus`].
+    pub fn coupling_fields(&self, c: usize) -> (f64, f64) {
+        let f = &self.cells.materials;
+        crate::mixture::coupling_fields(&self.materials, |m| {
+            (f[m].volume_fraction[c], f[m].density[c])
+        })
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.time
