@@ -104,10 +104,16 @@ fn check(r: &RodResult) {
     );
 }
 
+/// At 1 mm cells (12 × 27 cells, under a second in debug): measured 17.38 mm (+0.2 %).
 #[test]
 fn rz_copper_rod_shortens_on_the_fixed_bottom_as_the_lagrangian_rod() {
     let r = rod(1e-3, Boundary::Fixed);
     check(&r);
+    assert!(
+        (r.final_length - 17.38e-3).abs() < 0.05e-3,
+        "length {}",
+        r.final_length
+    );
     assert!(
         (r.final_length - LAGRANGIAN).abs() < 0.03 * LAGRANGIAN,
         "{} m against the Lagrangian rod's {LAGRANGIAN} m",
@@ -115,17 +121,32 @@ fn rz_copper_rod_shortens_on_the_fixed_bottom_as_the_lagrangian_rod() {
     );
 }
 
-/// The r–z rod at cells far finer than the 3D grid affords. Run:
+/// The r–z rod at cells far finer than the 3D grid affords: measured 17.54 / 17.48 / 17.52 /
+/// 17.59 mm at 0.76 / 0.5 / 0.25 / 0.125 mm cells (+1.2 / +0.8 / +1.0 / +1.4 % of the
+/// Lagrangian rod; the 3D Eulerian rod 17.51 / 17.49 mm at 0.76 / 0.5 mm). The bands: 0.05 mm
+/// about each measured length (as the 3D test), and the 3 % of the Lagrangian rod.
+/// About three minutes in release on two cores (the 0.125 mm run, 20 736 cells over 5 343
+/// cycles, takes most of it). Run:
 /// `cargo test --release -p coldspray-euler --test rz_taylor_rod -- --ignored --nocapture`.
 #[test]
-#[ignore = "several minutes in release on two cores"]
+#[ignore = "about three minutes in release on two cores"]
 fn rz_copper_rod_length_against_cell_size() {
-    let hs = [0.76e-3, 0.5e-3, 0.25e-3, 0.125e-3];
+    let hs = [
+        (0.76e-3, 17.54e-3),
+        (0.5e-3, 17.48e-3),
+        (0.25e-3, 17.52e-3),
+        (0.125e-3, 17.59e-3),
+    ];
     let lengths: Vec<f64> = hs
         .iter()
-        .map(|&h| {
+        .map(|&(h, measured)| {
             let r = rod(h, Boundary::Fixed);
             check(&r);
+            assert!(
+                (r.final_length - measured).abs() < 0.05e-3,
+                "h = {h}: length {} m, measured {measured} m",
+                r.final_length
+            );
             assert!(
                 (r.final_length - LAGRANGIAN).abs() < 0.03 * LAGRANGIAN,
                 "h = {h}: {} m against the Lagrangian rod's {LAGRANGIAN} m",

@@ -207,4 +207,18 @@ fn cylindrical_wave_runs_out_at_the_longitudinal_sound_speed() {
     );
     // Measured 0.52 % (the peak of a cylindrical pulse lags its front a little).
     assert!(err < 0.015, "cylindrical wave speed error {err}");
+    // Both halves (the inward one through the axis) then leave through the non-reflecting
+    // outer face: what stays on the grid is what the dashpots reflect.
+    let e_mid = e.conservation().kinetic_energy;
+    run_until(&mut e, 300.0 * H / c);
+    let e_end = e.conservation().kinetic_energy;
+    eprintln!(
+        "r-z cylindrical wave: kinetic energy {e_mid:.3e} J at the second look, {e_end:.3e} J after both halves left ({:.3} %)",
+        100.0 * e_end / e_mid
+    );
+    // Measured 0.03 %.
+    assert!(
+        e_end < 1e-3 * e_mid,
+        "kinetic energy left {e_end} of {e_mid}"
+    );
 }

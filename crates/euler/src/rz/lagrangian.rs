@@ -685,3 +685,59 @@ impl RzEulerSolver {
         Ok(rr.plastic_work)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_weights_are_the_volume_averages_of_the_hat_functions() {
+        let (wl, wr) = ring_weights(0.0, 1.0);
+        assert!((wl - 1.0 / 3.0).abs() < 1e-15 && (wr - 2.0 / 3.0).abs() < 1e-15);
+        // Far from the axis the ring is nearly a box: half and half.
+        let (wl, _) = ring_weights(1000.0, 1001.0);
+        assert!((wl - 0.5).abs() < 1e-4);
+        // The midpoint rule on 1000 strips of ∫ φ_L r dr / ∫ r dr.
+        let (r0, r1) = (0.3, 0.8);
+        let n = 1000;
+        let (mut a, mut b) = (0.0, 0.0);
+        for j in 0..n {
+            let r = r0 + (j as f64 + 0.5) / n as f64 * (r1 - r0);
+            a += (r1 - r) / (r1 - r0) * r;
+            b += r;
+        }
+        assert!((ring_weights(r0, r1).0 - a / b).abs() < 1e-7);
+    }
+
+    #[test]
+    fn lagrangian_volume_is_the_exact_ring_under_a_homologous_expansion() {
+        let g = RzGrid::uniform([4, 3], 4e-3, [0.0, 3e-3]);
+        let (s, dt) = (1e4, 1e-6);
+        for i in 0..4 {
+            let (r0, r1) = (g.r[i], g.r[i + 1]);
+            let v = [[s * r0, 0.0], [s * r1, 0.0], [s * r1, 0.0], [s * r0, 0.0]];
+            let (hr, hz) = (g.spacing(0, i), g.spacing(1, 1));
+            let (d, w, faces) = rates(&v, hr, hz, 0.5 * (r0 + r1), ring_weights(r0, r1).0);
+            let jac = jacobian(&g, i, 1, faces, dt);
+            let grown = 1.0 + s * dt;
+            assert!((jac - grown * grown).abs() < 1e-14, "{jac}");
+            // D_rr = D_θθ = s, no shear or spin.
+            assert!((d[0] - s).abs() < 1e-9 && (d[2] - s).abs() < 1e-9, "{d:?}");
+            assert!(d[1] == 0.0 && d[3] == 0.0 && w == 0.0);
+        }
+    }
+
+    #[test]
+    fn the_hourglass_mode_is_orthogonal_to_linear_fields() {
+        let (r0, r1, z0, z1) = (0.2, 0.5, -0.1, 0.3);
+        let pos = [[r0, z0], [r1, z0], [r1, z1], [r0, z1]];
+        for f in [|_: [f64; 2]| 1.0, |p: [f64; 2]| p[0], |p: [f64; 2]| p[1]] {
+            let h: f64 = (0..4).map(|a| SR[a] * SZ[a] * f(pos[a])).sum();
+            assert!(h.abs() < 1e-15);
+        }
+        // The coefficient of a ring far from the axis is that of its 2π r̄/√A boxes.
+        let c = hourglass_coefficient(0.1, 1e6, 1.0, 1.0, 100.0);
+        let boxes = 2.0 * PI * 100.0;
+        assert!((c - 4.0 * boxes * 0.1 * 1e6 / 4.0).abs() < 1e-9 * c);
+    }
+}
