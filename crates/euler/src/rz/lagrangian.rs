@@ -45,9 +45,11 @@ use coldspray_mesh::hourglass::viscous_coefficient;
 use rayon::prelude::*;
 
 use super::solver::RzEulerSolver;
+use super::state::field_views;
 use crate::boundary::Boundary;
 use crate::error::EulerError;
 use crate::lagrangian_phase::bulk_viscosity_pressure;
+use crate::par::Shared;
 use crate::state::MAX_MATERIALS;
 use crate::step::StableStep;
 
@@ -387,22 +389,32 @@ impl RzEulerSolver {
             stable = stable.min(StableStep { dt: o.dt, cell: c });
             work += o.work;
             torn += o.torn;
-            self.scratch.void_vol[c] = o.void_vol;
-            self.cells.viscous_pressure[c] = o.q;
-            for (m, f) in self.cells.materials.iter_mut().enumerate() {
-                let mo = &o.m[m];
-                self.scratch.lag_vol[m][c] = mo.vol;
-                self.scratch.lag_mass[m][c] = mo.mass;
-                f.density[c] = mo.rho;
-                f.energy[c] = mo.e;
-                f.plastic_strain[c] = mo.ep;
-                f.temperature[c] = mo.t;
-                for j in 0..4 {
-                    f.stress[j][c] = mo.s[j];
-                }
-                f.failed[c] = mo.failed;
-            }
         }
+        let nm = self.materials.len();
+        let sc = &mut self.scratch;
+        let views = field_views(&mut sc.lag_vol, &mut sc.lag_mass, &mut self.cells.materials);
+        let void = Shared::new(&mut sc.void_vol);
+        let qv = Shared::new(&mut self.cells.viscous_pressure);
+        outs.par_iter().enumerate().for_each(|(c, o)| {
+            // SAFETY: index `c` is written by this task only (one task per cell of `outs`).
+            unsafe {
+                void.write(c, o.void_vol);
+                qv.write(c, o.q);
+                for (m, w) in views.iter().take(nm).enumerate() {
+                    let (w, mo) = (w.as_ref().unwrap(), &o.m[m]);
+                    w.vol.write(c, mo.vol);
+                    w.mass.write(c, mo.mass);
+                    w.rho.write(c, mo.rho);
+                    w.e.write(c, mo.e);
+                    w.ep.write(c, mo.ep);
+                    w.t.write(c, mo.t);
+                    for j in 0..4 {
+                        w.s[j].write(c, mo.s[j]);
+                    }
+                    w.failed.write(c, mo.failed);
+                }
+            }
+        });
         self.scratch.stress_out = outs;
         Ok((stable, work, torn))
     }

@@ -33,8 +33,9 @@ use rayon::prelude::*;
 use super::lagrangian::{swept_axial, swept_radial};
 use super::plic::RingLine;
 use super::solver::RzEulerSolver;
-use super::state::RZ_SPECIFIC;
+use super::state::{RZ_SPECIFIC, field_views};
 use crate::boundary::Boundary;
+use crate::par::Shared;
 use crate::state::MAX_MATERIALS;
 use crate::sweep::FULL;
 use crate::van_leer::{limited_slope, van_leer_slope};
@@ -607,20 +608,30 @@ impl RzEulerSolver {
                 }
             }
         }
-        for c in 0..nc {
-            let n = &rs.next[c];
+        let views = field_views(&mut sc.lag_vol, &mut sc.lag_mass, &mut self.cells.materials);
+        let void = Shared::new(&mut sc.void_vol);
+        let (flo, fhi, cmn) = (
+            Shared::new(&mut rs.flux_lo),
+            Shared::new(&mut rs.flux_hi),
+            Shared::new(&mut rs.cell_mass_new),
+        );
+        rs.next[..nc].par_iter().enumerate().for_each(|(c, n)| {
             let mut mt = 0.0;
-            for (m, f) in self.cells.materials.iter_mut().enumerate() {
-                sc.lag_vol[m][c] = n.vol[m];
-                sc.lag_mass[m][c] = n.mass[m];
-                mt += n.mass[m];
-                f.set_specific(c, &n.q[m]);
+            // SAFETY: index `c` is written by this task only (one task per cell of `next`).
+            unsafe {
+                for (m, w) in views.iter().take(nm).enumerate() {
+                    let w = w.as_ref().unwrap();
+                    w.vol.write(c, n.vol[m]);
+                    w.mass.write(c, n.mass[m]);
+                    mt += n.mass[m];
+                    w.set_specific(c, &n.q[m]);
+                }
+                void.write(c, n.void);
+                flo.write(c, n.flo);
+                fhi.write(c, n.fhi);
+                cmn.write(c, mt);
             }
-            sc.void_vol[c] = n.void;
-            rs.flux_lo[c] = n.flo;
-            rs.flux_hi[c] = n.fhi;
-            rs.cell_mass_new[c] = mt;
-        }
+        });
     }
 
     /// One sweep of the nodal momentum along `d`, after the cell sweep along `d`.

@@ -1,6 +1,82 @@
 //! The state of the r–z solver, as structures of flat arrays.
 
+use crate::par::Shared;
 use crate::state::MAX_MATERIALS;
+
+/// Views of one material's cell fields (and its Lagrangian volume and mass) for a parallel
+/// loop in which each cell is written by one task only.
+#[derive(Clone, Copy)]
+pub(crate) struct FieldViews<'a> {
+    pub vol: Shared<'a, f64>,
+    pub mass: Shared<'a, f64>,
+    pub rho: Shared<'a, f64>,
+    pub e: Shared<'a, f64>,
+    pub ep: Shared<'a, f64>,
+    pub t: Shared<'a, f64>,
+    pub s: [Shared<'a, f64>; 4],
+    pub failed: Shared<'a, bool>,
+}
+
+impl<'a> FieldViews<'a> {
+    /// Views of `f` with the Lagrangian volume `vol` and mass `mass` of the same material.
+    pub(crate) fn new(
+        vol: &'a mut [f64],
+        mass: &'a mut [f64],
+        f: &'a mut RzMaterialFields,
+    ) -> Self {
+        let [s0, s1, s2, s3] = &mut f.stress;
+        FieldViews {
+            vol: Shared::new(vol),
+            mass: Shared::new(mass),
+            rho: Shared::new(&mut f.density),
+            e: Shared::new(&mut f.energy),
+            ep: Shared::new(&mut f.plastic_strain),
+            t: Shared::new(&mut f.temperature),
+            s: [
+                Shared::new(s0),
+                Shared::new(s1),
+                Shared::new(s2),
+                Shared::new(s3),
+            ],
+            failed: Shared::new(&mut f.failed),
+        }
+    }
+
+    /// Write the specific quantities of cell `c` (advection order).
+    ///
+    /// # Safety
+    /// No other task may touch index `c` of these fields during the loop.
+    #[inline]
+    pub(crate) unsafe fn set_specific(&self, c: usize, q: &[f64; RZ_SPECIFIC]) {
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.e.write(c, q[0]);
+            self.ep.write(c, q[1]);
+            self.t.write(c, q[2]);
+            for k in 0..4 {
+                self.s[k].write(c, q[3 + k]);
+            }
+        }
+    }
+}
+
+/// The views of every material (`None` past the last).
+pub(crate) fn field_views<'a>(
+    vol: &'a mut [Vec<f64>],
+    mass: &'a mut [Vec<f64>],
+    fields: &'a mut [RzMaterialFields],
+) -> [Option<FieldViews<'a>>; MAX_MATERIALS] {
+    let mut out = [None; MAX_MATERIALS];
+    for (m, ((v, ms), f)) in vol
+        .iter_mut()
+        .zip(mass.iter_mut())
+        .zip(fields.iter_mut())
+        .enumerate()
+    {
+        out[m] = Some(FieldViews::new(v, ms, f));
+    }
+    out
+}
 
 /// Number of specific (per unit mass) cell quantities advected with the mass flux:
 /// internal energy, equivalent plastic strain, temperature and the four deviatoric
@@ -38,17 +114,6 @@ impl RzMaterialFields {
             temperature: vec![t0; n],
             stress: std::array::from_fn(|_| vec![0.0; n]),
             failed: vec![false; n],
-        }
-    }
-
-    /// Set the specific quantities of cell `c` (advection order).
-    #[inline]
-    pub(crate) fn set_specific(&mut self, c: usize, q: &[f64; RZ_SPECIFIC]) {
-        self.energy[c] = q[0];
-        self.plastic_strain[c] = q[1];
-        self.temperature[c] = q[2];
-        for k in 0..4 {
-            self.stress[k][c] = q[3 + k];
         }
     }
 }
