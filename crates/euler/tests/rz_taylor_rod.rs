@@ -160,3 +160,16 @@ fn rz_copper_rod_length_against_cell_size() {
         lengths.iter().map(|l| l * 1e3).collect::<Vec<_>>()
     );
 }
+
+/// On a frictionless (symmetry) bottom at 0.76 mm cells the 3D Eulerian rod measures
+/// 17.30 mm; the r–z rod 17.36 mm (+0.3 %). The band, 0.15 mm, is a few times the difference.
+#[test]
+fn rz_copper_rod_on_a_frictionless_bottom_against_the_3d_rod() {
+    let r = rod(0.76e-3, Boundary::Symmetry);
+    check(&r);
+    assert!(
+        (r.final_length - 17.30e-3).abs() < 0.15e-3,
+        "frictionless bottom: length {} m",
+        r.final_length
+    );
+}
