@@ -37,6 +37,7 @@ mod failure;
 pub mod lagrangian;
 pub mod plic;
 pub mod remap;
+mod snapshot;
 mod solver;
 mod state;
 
@@ -44,5 +45,6 @@ pub use boundary::RzBoundaries;
 pub use diagnostics::RzConservation;
 pub use lagrangian::{hourglass_coefficient, ring_weights, swept_axial, swept_radial};
 pub use plic::RingLine;
+pub use snapshot::RzSnapshot;
 pub use solver::{RzEulerSolver, RzInitialState};
 pub use state::{RZ_SPECIFIC, RzCellState, RzMaterialFields, RzNodeState};

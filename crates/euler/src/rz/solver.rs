@@ -24,7 +24,7 @@ pub struct RzInitialState {
 }
 
 /// Running totals since the start (the conservation ledger); momenta are axial.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct RzLedger {
     pub outflow_mass: [f64; MAX_MATERIALS],
     pub outflow_momentum: f64,
