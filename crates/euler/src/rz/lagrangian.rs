@@ -348,8 +348,12 @@ impl RzEulerSolver {
                 *out = o;
             });
         let l = &mut self.ledger;
-        for (n, o) in self.scratch.node_out.iter().enumerate() {
-            self.nodes.velocity[n] = o.v;
+        self.nodes
+            .velocity
+            .par_iter_mut()
+            .zip(self.scratch.node_out.par_iter())
+            .for_each(|(v, o)| *v = o.v);
+        for o in &self.scratch.node_out {
             l.external_work += o.external_work;
             l.boundary_work += o.boundary_work;
             l.boundary_impulse += o.boundary_impulse;

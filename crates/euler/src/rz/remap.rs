@@ -781,9 +781,16 @@ impl RzEulerSolver {
                 * (ghi * (whi[0] * whi[0] + whi[1] * whi[1])
                     - glo * (wlo[0] * wlo[0] + wlo[1] * wlo[1]));
         }
-        for (n, o) in rs.node_next.iter().enumerate() {
-            self.nodes.velocity[n] = o.v;
-            rs.node_mass_new[n] = o.mass;
+        self.nodes
+            .velocity
+            .par_iter_mut()
+            .zip(rs.node_mass_new.par_iter_mut())
+            .zip(rs.node_next.par_iter())
+            .for_each(|((v, m), o)| {
+                *v = o.v;
+                *m = o.mass;
+            });
+        for o in &rs.node_next {
             self.ledger.cutoff_momentum += o.cutoff_momentum;
         }
     }
@@ -792,29 +799,50 @@ impl RzEulerSolver {
     fn finish_cells(&mut self) {
         let g = &self.grid;
         let nr = g.cells()[0];
+        let nm = self.materials.len();
         let sc = &self.scratch;
+        let mats = &self.materials;
         let cells = &mut self.cells;
-        for c in 0..g.cell_count() {
-            let v = g.cell_volume(c % nr, c / nr);
-            let vtot: f64 = sc.void_vol[c] + sc.lag_vol.iter().map(|x| x[c]).sum::<f64>();
-            let mut filled = 0.0;
-            for (m, f) in cells.materials.iter_mut().enumerate() {
-                let (vm, mm) = (sc.lag_vol[m][c], sc.lag_mass[m][c]);
-                if vtot > 0.0 && vm > 0.0 && mm > 0.0 {
-                    let phi = vm / vtot;
-                    f.volume_fraction[c] = phi;
-                    f.density[c] = mm / (phi * v);
-                    filled += phi;
-                } else {
-                    f.volume_fraction[c] = 0.0;
-                    f.density[c] = self.materials[m].density;
-                    f.failed[c] = false;
-                }
-            }
-            cells.void_fraction[c] = (1.0 - filled).max(0.0);
+        let mut views: [Option<FinishViews>; MAX_MATERIALS] = [None; MAX_MATERIALS];
+        for (w, f) in views.iter_mut().zip(cells.materials.iter_mut()) {
+            *w = Some((
+                Shared::new(&mut f.volume_fraction),
+                Shared::new(&mut f.density),
+                Shared::new(&mut f.failed),
+            ));
         }
+        cells
+            .void_fraction
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, void)| {
+                let v = g.cell_volume(c % nr, c / nr);
+                let vtot: f64 = sc.void_vol[c] + sc.lag_vol.iter().map(|x| x[c]).sum::<f64>();
+                let mut filled = 0.0;
+                for (m, w) in views.iter().take(nm).enumerate() {
+                    let (phi_w, rho_w, failed_w) = w.as_ref().unwrap();
+                    let (vm, mm) = (sc.lag_vol[m][c], sc.lag_mass[m][c]);
+                    // SAFETY: index `c` is written by this task only (one task per cell).
+                    unsafe {
+                        if vtot > 0.0 && vm > 0.0 && mm > 0.0 {
+                            let phi = vm / vtot;
+                            phi_w.write(c, phi);
+                            rho_w.write(c, mm / (phi * v));
+                            filled += phi;
+                        } else {
+                            phi_w.write(c, 0.0);
+                            rho_w.write(c, mats[m].density);
+                            failed_w.write(c, false);
+                        }
+                    }
+                }
+                *void = (1.0 - filled).max(0.0);
+            });
     }
 }
+
+/// Volume fraction, density and failure flag of one material, written by the final pass.
+type FinishViews<'a> = (Shared<'a, f64>, Shared<'a, f64>, Shared<'a, bool>);
 
 /// `½ Σ m |v|²` (J).
 fn kinetic(m: &[f64], v: &[[f64; 2]]) -> f64 {

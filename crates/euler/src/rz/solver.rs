@@ -511,3 +511,48 @@ impl RzEulerSolver {
         self.torn_last_phase
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::boundary::Boundary;
+    use crate::testing;
+
+    #[test]
+    fn bad_input_gives_one_typed_error() {
+        let off_axis = RzGrid {
+            r: vec![1e-3, 2e-3],
+            z: vec![0.0, 1e-3],
+        };
+        let bc = RzBoundaries::all(Boundary::Symmetry);
+        let err = RzEulerSolver::new(
+            off_axis,
+            vec![testing::peek()],
+            bc,
+            EulerSettings::default(),
+        )
+        .unwrap_err();
+        assert!(matches!(
+            err,
+            EulerError::InvalidSetting { field: "grid", .. }
+        ));
+        let g = RzGrid::uniform([2, 2], 1e-3, [0.0, 1e-3]);
+        let err = RzEulerSolver::new(g.clone(), vec![], bc, EulerSettings::default()).unwrap_err();
+        assert!(matches!(err, EulerError::MaterialCount { count: 0, .. }));
+        let mut e =
+            RzEulerSolver::new(g, vec![testing::peek()], bc, EulerSettings::default()).unwrap();
+        let init = RzInitialState {
+            velocity: [0.0; 2],
+            temperature: 300.0,
+        };
+        assert!(matches!(
+            e.fill(3, |_| true, 1, init).unwrap_err(),
+            EulerError::UnknownMaterial { index: 3, .. }
+        ));
+        assert!(matches!(
+            e.step(-1.0).unwrap_err(),
+            EulerError::InvalidTimeStep { .. }
+        ));
+        assert!(matches!(e.remap().unwrap_err(), EulerError::PhaseOrder(_)));
+    }
+}
