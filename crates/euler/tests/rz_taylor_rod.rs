@@ -125,11 +125,11 @@ fn rz_copper_rod_shortens_on_the_fixed_bottom_as_the_lagrangian_rod() {
 /// 17.59 mm at 0.76 / 0.5 / 0.25 / 0.125 mm cells (+1.2 / +0.8 / +1.0 / +1.4 % of the
 /// Lagrangian rod; the 3D Eulerian rod 17.51 / 17.49 mm at 0.76 / 0.5 mm). The bands: 0.05 mm
 /// about each measured length (as the 3D test), and the 3 % of the Lagrangian rod.
-/// About three minutes in release on two cores (the 0.125 mm run, 20 736 cells over 5 343
+/// About two minutes in release on two cores (the 0.125 mm run, 20 736 cells over 5 343
 /// cycles, takes most of it). Run:
 /// `cargo test --release -p coldspray-euler --test rz_taylor_rod -- --ignored --nocapture`.
 #[test]
-#[ignore = "about three minutes in release on two cores"]
+#[ignore = "about two minutes in release on two cores"]
 fn rz_copper_rod_length_against_cell_size() {
     let hs = [
         (0.76e-3, 17.54e-3),
