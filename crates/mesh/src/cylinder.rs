@@ -101,7 +101,7 @@ pub fn cylinder(
 /// The disc cross-section (only the quads `symmetry` keeps): points `(x, y)`, quads (node indices) and the indices of the
 /// points on the circle. Square nodes are keyed `(i, j, 0)`, shell nodes `(i, j, r)` with
 /// `(i, j)` on the square's boundary and `r = 1..=nr`.
-fn cross_section(
+pub(crate) fn cross_section(
     radius: f64,
     a: f64,
     n: u32,

@@ -38,22 +38,26 @@ pub mod grid;
 pub mod hex_mesh;
 pub mod hourglass;
 pub mod io;
+pub mod quad_mesh;
 mod restrict;
 pub mod rz_grid;
 pub mod sphere;
 pub mod symmetry;
 pub mod vec3;
 pub mod vtk;
+pub mod vtk_quad;
 
 pub use cylinder::cylinder;
 pub use error::MeshError;
 pub use graded_grid::GridSpec;
 pub use grid::RectilinearGrid;
 pub use hex_mesh::{HEX_FACES, HEX_NATURAL, HexMesh};
+pub use quad_mesh::{QuadMesh, half_disk, rod_section};
 pub use rz_grid::RzGrid;
 pub use sphere::sphere;
 pub use symmetry::Symmetry;
 pub use vtk::{Field, NamedField, PvdEntry, VtkError, write_pvd, write_vtr, write_vtu};
+pub use vtk_quad::write_vtu_quads;
 
 #[cfg(test)]
 mod test_util;

@@ -238,7 +238,7 @@ pub fn write_pvd(path: &Path, entries: &[PvdEntry]) -> Result<(), VtkError> {
     write_atomic(path, s.as_bytes())
 }
 
-fn check_fields(
+pub(crate) fn check_fields(
     fields: &[NamedField<'_>],
     location: &'static str,
     expected: usize,
@@ -262,14 +262,14 @@ fn check_fields(
     Ok(())
 }
 
-fn header(s: &mut String, kind: &str) {
+pub(crate) fn header(s: &mut String, kind: &str) {
     let _ = writeln!(
         s,
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"{kind}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
     );
 }
 
-fn fields(s: &mut String, tag: &str, fields: &[NamedField<'_>]) {
+pub(crate) fn fields(s: &mut String, tag: &str, fields: &[NamedField<'_>]) {
     let _ = writeln!(s, "      <{tag}>");
     for f in fields {
         match f.field {
@@ -281,7 +281,7 @@ fn fields(s: &mut String, tag: &str, fields: &[NamedField<'_>]) {
 }
 
 /// One inline binary `DataArray`: base64 of the `UInt64` byte count and the bytes.
-fn data_array(s: &mut String, ty: &str, name: &str, components: usize, bytes: &[u8]) {
+pub(crate) fn data_array(s: &mut String, ty: &str, name: &str, components: usize, bytes: &[u8]) {
     let _ = write!(
         s,
         "        <DataArray type=\"{ty}\" Name=\"{}\"",
@@ -298,7 +298,7 @@ fn data_array(s: &mut String, ty: &str, name: &str, components: usize, bytes: &[
     s.push_str("\n        </DataArray>\n");
 }
 
-fn f64_bytes(v: &[f64]) -> Vec<u8> {
+pub(crate) fn f64_bytes(v: &[f64]) -> Vec<u8> {
     if cfg!(target_endian = "little") {
         bytemuck::cast_slice(v).to_vec()
     } else {
@@ -323,7 +323,7 @@ fn escape(s: &str) -> String {
 }
 
 /// [`crate::io::write_atomic`] with the path in the error.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), VtkError> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), VtkError> {
     crate::io::write_atomic(path, bytes, Durability::Flushed).map_err(|source| VtkError::Io {
         path: path.to_path_buf(),
         source,
