@@ -826,7 +826,7 @@ impl Solid {
 }
 
 /// The error with the lowest element index, else the smallest step (lowest index on ties).
-fn combine(a: Estimate, b: Estimate) -> Estimate {
+pub(crate) fn combine(a: Estimate, b: Estimate) -> Estimate {
     match (a, b) {
         (Err(x), Err(y)) => Err(if error_element(&x) <= error_element(&y) {
             x
@@ -846,7 +846,7 @@ fn error_element(e: &LagrangeError) -> usize {
     }
 }
 
-fn check_material(m: &Material) -> Result<(), LagrangeError> {
+pub(crate) fn check_material(m: &Material) -> Result<(), LagrangeError> {
     let positive = |name, value: f64| {
         if value > 0.0 && value.is_finite() {
             Ok(())
