@@ -27,4 +27,4 @@ mod element;
 pub mod quad4;
 pub mod solid;
 
-pub use solid::{RzComponent, RzSolid};
+pub use solid::{RzComponent, RzSolid, RzSolidState};
