@@ -178,8 +178,8 @@ fn the_light_axis_nodes_are_stable_at_the_full_stable_step() {
     // A free elastic half disk with a random velocity field (every mode, the highest too) at
     // the full estimate (cfl 1), with an energy-conserving hourglass and no bulk viscosity: a
     // mode beyond the limit would grow by orders of magnitude in 3000 steps; the energy stays
-    // within 18 % (measured; the half-step kinetic energy of modes near the limit is not the
-    // conserved one) and ends within 6 %.
+    // within 23 % (measured; the half-step kinetic energy of modes near the limit is not the
+    // conserved one) and ends within 11 %. (The body blows up at about twice the estimate.)
     let mesh = half_disk(1e-3, 0.1e-3).unwrap();
     let mut settings = SolverSettings::default();
     settings.hourglass.form = HourglassForm::Stiffness;
@@ -327,11 +327,11 @@ fn fundamental_mode_of_a_free_thin_rod_rings_at_the_bar_speed() {
 fn elastic_wave_in_a_confined_rod_arrives_at_the_dilatational_speed() {
     // The lateral face held radially: uniaxial strain, front at c = √((K + 4G/3)/ρ); the end
     // z = 0 is pushed at 1 m/s (as the 3D confined bar).
-    // One radial element four times as wide as it is long: the axis element's stable step is
-    // then 0.62 h/c at cfl 0.8 (the estimate is 20 % under the limit here: at cfl 1.25 the
-    // bar blows up). Measured 0.87 % slow: the lumped chain at an axial Courant number below
-    // 1 spreads the front (0.75 % at cfl 1, 1.1 % at cfl 0.4), and its half-amplitude
-    // point lags; the 3D bar steps at 0.8 h/c.
+    // One radial element four times as wide as it is long, so that the axis element's stable
+    // step is near the axial Courant limit. Measured 0.79 % slow: the lumped chain at an
+    // axial Courant number below 1 spreads the front and its half-amplitude point lags (the
+    // error grows as the step shrinks: 0.75 % at cfl 1, 1.1 % at cfl 0.4, before the last
+    // tightening of the estimate); the 3D bar steps at 0.8 h/c and lags 0.04 %.
     let (h, n) = (0.05e-3, 200);
     let mesh = QuadMesh {
         nodes: (0..=n)

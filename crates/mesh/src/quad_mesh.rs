@@ -198,8 +198,8 @@ fn check_count(count: f64) -> Result<(), MeshError> {
 /// Quadrilateral mesh of the half disk `r² + z² ≤ R², r ≥ 0` (the particle's half-section,
 /// centred at the origin), elements of size at most about `element_size` (m).
 ///
-/// It is the meridian section of [`crate::sphere`] (and the cross-section of
-/// [`crate::cylinder`]) at the same `element_size`: an O-grid ("butterfly") of a bulged inner
+/// It is the meridian section of [`crate::sphere()`] (and the cross-section of
+/// [`crate::cylinder()`]) at the same `element_size`: an O-grid ("butterfly") of a bulged inner
 /// square of half-width `0.6 R` and four shells joining it to the circle at equiangular
 /// nodes, so no element is degenerate at the centre or on the axis (smallest corner sine
 /// ≈ 0.79). Node sets `"axis"` and `"surface"` (the arc).
@@ -229,7 +229,7 @@ pub fn half_disk(radius: f64, element_size: f64) -> Result<QuadMesh, MeshError> 
 }
 
 /// Quadrilateral mesh of a rod's half-section `0 ≤ r ≤ R`, `0 ≤ z ≤ length` (m), the r–z
-/// counterpart of [`crate::cylinder`] at the same `element_size`: its node radii are those of
+/// counterpart of [`crate::cylinder()`] at the same `element_size`: its node radii are those of
 /// the cylinder's mesh on its symmetry plane (`n/2` equal elements over the inner square's
 /// half-width `0.6 R` with `n = 2⌈πR / 4h⌉`, then `⌈0.4 R / h⌉` equal shell layers), and it has
 /// the cylinder's `⌈L / h⌉` axial layers. Node sets `"axis"`, `"surface"`, `"z0"`, `"z1"`,

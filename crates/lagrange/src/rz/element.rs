@@ -42,8 +42,8 @@ pub(crate) struct Fixed {
     pub nodes: [usize; 4],
     /// One-point reference ring volume `V0 = 2π r̄0 A0` (m³).
     pub reference_volume: f64,
-    /// Smallest share of the element's mass that one of its nodes gets (–).
-    pub mass_share: f64,
+    /// `M / m_a`: the element's mass over the share of it each node gets (–, ≥ 1).
+    pub inverse_shares: [f64; 4],
 }
 
 /// The state of one element, borrowed from the body's arrays.
@@ -230,9 +230,13 @@ pub(crate) fn update(
         }
     }
     // L/c of the undamped element bound, the bulk viscosity's Q on the element size.
-    let lambda = bulk - 2.0 / 3.0 * gm;
-    let modulus = lambda.max(0.0) + 2.0 * gm;
-    let l_step = stable_length(&g, fixed.mass_share) * (density * c * c / modulus).sqrt();
+    let l_step = stable_length(
+        &g,
+        &fixed.inverse_shares,
+        bulk - 2.0 / 3.0 * gm,
+        gm,
+        bulk + 4.0 / 3.0 * gm,
+    );
     let qv = bulk_viscosity::step_velocity(bv, length, c, rate);
     let dt_e = l_step / (qv + (qv * qv + c * c).sqrt());
     if !dt_e.is_finite() || !q.is_finite() {

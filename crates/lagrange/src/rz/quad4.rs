@@ -96,24 +96,34 @@ pub fn characteristic_length(x: &[[f64; 2]; 4], area: f64) -> f64 {
     area / l2max.sqrt()
 }
 
-/// Length `L` (m) of the stable step `Δt = L / c` of the undamped element:
-/// `L = 2 √(φ / S)`, from the bound `ω² ≤ (λ + 2G) S / (ρ φ)` of the element's highest
-/// frequency with its lumped masses (λ ≥ 0), with `φ = min_a m_a / Σ_a m_a` its smallest
-/// mass share, `S = max(S₁, S₂)`, `S₁ = Σ_a ((b̂_ar + h)² + b̂_az²)`, `S₂ = Σ_a |b̂_a|² + 4h²`,
-/// `b̂ = b / A`, `h = 1 / 4r̄` (the hoop row). It follows from `(tr ε)² ≤ |v|² S₁` and
-/// `|ε|² ≤ |v|² S₂` (Cauchy–Schwarz), as Flanagan & Belytschko's bound for the hexahedron;
-/// a square far from the axis gets `h_e / √2`, one on the axis `0.47 h_e`.
+/// Length `L` (m) of the stable step `Δt = L / c` of the undamped element,
+/// `L = 2 √(ρc² / (λ⁺ S₁ + 2G S₂))`, from the bound `ω² ≤ (λ⁺ S₁ + 2G S₂) / ρ` of the highest
+/// frequency of the element with its lumped masses `m_a` (an upper bound of the body's,
+/// Irons 1970): with `μ_a = M / m_a` (`M` the element's mass), `b̂ = b / A`, `h = 1 / 4r̄`
+/// (the hoop row), `S₁ = Σ_a μ_a ((b̂_ar + h)² + b̂_az²)` and
+/// `S₂ = Σ_a μ_a |b̂_a|² + h² Σ_a μ_a`, from `(tr ε)² ≤ Σ m v² · S₁ / M` and
+/// `|ε|² ≤ Σ m v² · S₂ / M` (Cauchy–Schwarz weighted by the masses), as Flanagan &
+/// Belytschko's bound for the hexahedron. `λ⁺ = max(λ, 0)`; `ρc² = K + 4G/3`. A square far
+/// from the axis gets `h_e / √2`; one on the axis, whose axis nodes carry a sixth of its
+/// mass each, `2 √((λ + 2G)/(10.5 λ + 27 G)) h_e` (0.58 h_e for ν = 0.34).
 #[inline]
-pub fn stable_length(g: &QuadGeometry, mass_share: f64) -> f64 {
+pub fn stable_length(
+    g: &QuadGeometry,
+    inverse_shares: &[f64; 4],
+    lambda: f64,
+    shear: f64,
+    dilatational: f64,
+) -> f64 {
     let inv = 1.0 / g.area;
     let h = 0.25 / g.radius;
-    let (mut s1, mut s2) = (0.0, 4.0 * h * h);
+    let (mut s1, mut s2) = (0.0, 0.0);
     for a in 0..4 {
         let (br, bz) = (g.b[a][0] * inv, g.b[a][1] * inv);
-        s1 += (br + h) * (br + h) + bz * bz;
-        s2 += br * br + bz * bz;
+        let w = inverse_shares[a];
+        s1 += w * ((br + h) * (br + h) + bz * bz);
+        s2 += w * (br * br + bz * bz + h * h);
     }
-    2.0 * (mass_share / s1.max(s2)).sqrt()
+    2.0 * (dilatational / (lambda.max(0.0) * s1 + 2.0 * shear * s2)).sqrt()
 }
 
 /// Two-point Gauss abscissae on [−1, 1] (weights 1).
@@ -184,6 +194,25 @@ mod tests {
         let total: f64 = sq.iter().sum();
         assert!((sq[0] / total - 1.0 / 6.0).abs() < 1e-14);
         assert!((sq[1] / total - 1.0 / 3.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn stable_length_of_squares_off_and_on_the_axis() {
+        let (lambda, g) = (2.125, 1.0);
+        let m = lambda + 2.0 * g;
+        let square = |r0: f64| [[r0, 0.0], [r0 + 1.0, 0.0], [r0 + 1.0, 1.0], [r0, 1.0]];
+        let shares = |x: &[[f64; 2]; 4]| {
+            let v = lumped_volumes(x);
+            let t: f64 = v.iter().sum();
+            v.map(|m| t / m)
+        };
+        let far = square(1e6);
+        let l = stable_length(&geometry(&far), &shares(&far), lambda, g, m);
+        assert!((l - 0.5f64.sqrt()).abs() < 1e-5, "{l}");
+        let axis = square(0.0);
+        let l = stable_length(&geometry(&axis), &shares(&axis), lambda, g, m);
+        let expect = 2.0 * (m / (10.5 * lambda + 27.0 * g)).sqrt();
+        assert!((l - expect).abs() < 1e-12, "{l} vs {expect}");
     }
 
     #[test]

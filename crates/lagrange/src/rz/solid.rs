@@ -98,7 +98,7 @@ pub struct RzSolid {
     adjacency: Vec<u32>,
 
     // Elements.
-    /// Connectivity, one-point reference volume and smallest nodal mass share.
+    /// Connectivity, one-point reference volume and nodal mass shares.
     fixed: Vec<Fixed>,
     /// Current one-point ring volumes `V^n = 2π r̄ A` (m³).
     volumes: Vec<f64>,
@@ -177,7 +177,6 @@ impl RzSolid {
             }
             let lumped = lumped_volumes(&x);
             let total: f64 = lumped.iter().sum();
-            let least = lumped.iter().cloned().fold(f64::INFINITY, f64::min);
             for (a, &n) in conn.iter().enumerate() {
                 masses[n] += material.density * lumped[a];
                 counts[n + 1] += 1;
@@ -185,7 +184,7 @@ impl RzSolid {
             fixed.push(Fixed {
                 nodes: *conn,
                 reference_volume: v,
-                mass_share: least / total,
+                inverse_shares: lumped.map(|m| total / m),
             });
         }
         for n in 0..nn {
