@@ -472,3 +472,38 @@ fn bad_input_is_named() {
         Err(LagrangeError::InvertedElement { element: 1, .. })
     ));
 }
+
+#[test]
+fn plastic_work_heats_the_rod_adiabatically() {
+    // Copper at 150 m/s onto the wall for 4 µs: the heat in the rings, Σ ρ0 V0 (H(T) − H(T0)),
+    // is the inelastic heat fraction of the plastic work (the one-point mass ρ0 V0 = ρ V;
+    // measured 1.4e-5 apart: the work is taken on the mid-step volume, the heat per mass at
+    // the current density).
+    let mesh = rod_section(1e-3, 4e-3, 0.25e-3).unwrap();
+    let m = copper();
+    let beta = m.inelastic_heat_fraction;
+    let mut s = RzSolid::new(&mesh, m.clone(), SolverSettings::default()).unwrap();
+    let t0 = 300.0;
+    s.set_temperature(t0);
+    s.set_velocity([0.0, -150.0]);
+    s.set_rigid_wall(Some(RigidWall::new([0.0; 3], [0.0, 0.0, 1.0]).unwrap()))
+        .unwrap();
+    run(&mut s, 4e-6, 0.8);
+    let heat: f64 = s
+        .element_temperatures()
+        .iter()
+        .zip(s.reference_volumes())
+        .map(|(&t, v0)| {
+            m.density * v0 * (m.specific_heat.enthalpy(t) - m.specific_heat.enthalpy(t0))
+        })
+        .sum();
+    let work = s.energies().plastic_work;
+    let hottest = s.element_temperatures().iter().cloned().fold(0.0, f64::max);
+    let error = (heat - beta * work).abs() / (beta * work);
+    println!(
+        "heat {heat:.4e} J, β W_p {:.4e} J, error {error:.2e}, hottest {hottest:.1} K",
+        beta * work
+    );
+    assert!(hottest > t0 + 10.0, "the foot heats up: {hottest} K");
+    assert!(error < 1e-4, "heat error {error}");
+}
