@@ -179,7 +179,7 @@ fn the_light_axis_nodes_are_stable_at_the_full_stable_step() {
     // the full estimate (cfl 1), with an energy-conserving hourglass and no bulk viscosity: a
     // mode beyond the limit would grow by orders of magnitude in 3000 steps; the energy stays
     // within 23 % (measured; the half-step kinetic energy of modes near the limit is not the
-    // conserved one) and ends within 11 %. (The body blows up at about twice the estimate.)
+    // conserved one) and ends within 13 %.
     let mesh = half_disk(1e-3, 0.1e-3).unwrap();
     let mut settings = SolverSettings::default();
     settings.hourglass.form = HourglassForm::Stiffness;
@@ -327,11 +327,8 @@ fn fundamental_mode_of_a_free_thin_rod_rings_at_the_bar_speed() {
 fn elastic_wave_in_a_confined_rod_arrives_at_the_dilatational_speed() {
     // The lateral face held radially: uniaxial strain, front at c = √((K + 4G/3)/ρ); the end
     // z = 0 is pushed at 1 m/s (as the 3D confined bar).
-    // One radial element four times as wide as it is long, so that the axis element's stable
-    // step is near the axial Courant limit. Measured 0.79 % slow: the lumped chain at an
-    // axial Courant number below 1 spreads the front and its half-amplitude point lags (the
-    // error grows as the step shrinks: 0.75 % at cfl 1, 1.1 % at cfl 0.4, before the last
-    // tightening of the estimate); the 3D bar steps at 0.8 h/c and lags 0.04 %.
+    // One radial element four times as wide as it is long (the axis column and the outer
+    // column carry equal masses and equal forces, so the bar is one-dimensional).
     let (h, n) = (0.05e-3, 200);
     let mesh = QuadMesh {
         nodes: (0..=n)
@@ -354,32 +351,39 @@ fn elastic_wave_in_a_confined_rod_arrives_at_the_dilatational_speed() {
         .unwrap();
     s.prescribe_velocity(&mesh.node_sets["z0"], [0.0, 1.0])
         .unwrap();
-    let station_z = 150.0 * h;
-    let station = mesh
-        .nodes
-        .iter()
-        .position(|p| (p[1] - station_z).abs() < 1e-12 && p[0] == 0.0)
-        .unwrap();
-    let mut arrival = None;
-    let mut previous = (0.0, 0.0);
-    while s.time() < 1.2 * station_z / c {
+    // The half-amplitude crossings at 100 h and 150 h: their difference leaves out the
+    // lag the front builds up near the pushed end.
+    let stations = [100.0 * h, 150.0 * h].map(|z| {
+        mesh.nodes
+            .iter()
+            .position(|p| (p[1] - z).abs() < 1e-12 && p[0] == 0.0)
+            .unwrap()
+    });
+    let mut arrival = [None; 2];
+    let mut previous = [(0.0, 0.0); 2];
+    while s.time() < 1.2 * 150.0 * h / c {
         let est = s.compute_forces().unwrap();
         s.advance(0.8 * est.dt).unwrap();
         let t1 = s.time() - 0.5 * s.last_dt();
-        let vz = s.velocities()[station][1];
-        if vz >= 0.5 && arrival.is_none() {
-            let (t0, v_prev) = previous;
-            arrival = Some(t0 + (0.5 - v_prev) / (vz - v_prev) * (t1 - t0));
+        for k in 0..2 {
+            let vz = s.velocities()[stations[k]][1];
+            if vz >= 0.5 && arrival[k].is_none() {
+                let (t0, v_prev) = previous[k];
+                arrival[k] = Some(t0 + (0.5 - v_prev) / (vz - v_prev) * (t1 - t0));
+            }
+            previous[k] = (t1, vz);
         }
-        previous = (t1, vz);
     }
-    let measured = station_z / arrival.expect("the wave arrived");
+    let [a0, a1] = arrival.map(|a| a.expect("the wave arrived"));
+    let measured = 50.0 * h / (a1 - a0);
+    let from_start = 150.0 * h / a1;
     let error = (measured - c).abs() / c;
     println!(
-        "dilatational speed: measured {measured:.1} m/s, theory {c:.1} m/s, error {:.3} %",
+        "dilatational speed: measured {measured:.1} m/s between the stations ({from_start:.1} m/s from the start), theory {c:.1} m/s, error {:.3} %",
         100.0 * error
     );
-    assert!(error < 2e-2, "wave speed error {error}");
+    // Measured 0.014 % between the stations (0.08 % from the start; the 3D bar 0.04 %).
+    assert!(error < 1e-3, "wave speed error {error}");
 }
 
 #[test]
@@ -411,8 +415,9 @@ fn elastic_rod_bounces_off_the_wall_with_its_energy_and_speed() {
     assert!((mass - m.density * mesh.volume()).abs() < 1e-12 * mass);
     assert!(s.positions().iter().all(|p| p[1] > 0.0), "it left the wall");
     assert!(e.error < 0.005, "energy balance error {}", e.error);
-    // Measured 1.36 %: the thin rod's small radial elements set a step of a third of the
-    // axial Courant limit, and the dispersed front leaves the rod ringing.
+    // Measured 1.38 % (the 3D rod of 2 × 2 elements 0.91 %): the thin rod's small radial
+    // elements set a step of about a third of the axial Courant limit, and the dispersed
+    // front leaves the rod ringing.
     assert!(speed_error < 0.03, "exit speed error {speed_error}");
 }
 

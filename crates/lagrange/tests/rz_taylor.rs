@@ -125,11 +125,11 @@ fn taylor_rod_in_rz_matches_the_3d_model_at_the_same_resolution() {
 }
 
 /// Fine meshes, 8, 16, 32 and 64 cells per diameter, which the r–z model makes cheap:
-/// 150 s in release on two shared cores (2026-12-18; the 64-cell run is most of it). Run:
+/// 110 s in release on two shared cores (2026-12-18; the 64-cell run is most of it). Run:
 /// `cargo test --release -p coldspray-lagrange --test rz_taylor -- --ignored --nocapture`.
 ///
-/// Measured: length 17.3057, 17.3219, 17.3373, 17.3529 mm (0.09 % per doubling, not yet in
-/// the asymptotic range); the original bottom face spreads to 14.219, 14.513, 14.644,
+/// Measured: length 17.3039, 17.3210, 17.3370, 17.3528 mm (0.09 % per doubling, not yet in
+/// the asymptotic range); the original bottom face spreads to 14.215, 14.512, 14.644,
 /// 14.711 mm (increments halving, first order). The foot measured on the wall as the 3D
 /// driver measures it (nodes within h/100 of the lowest: 13.76, 13.16, 13.35 mm at 16, 32,
 /// 64) falls from 16 cells on because the resolved rim curls off the wall.

@@ -4,7 +4,7 @@
 //! rotated objectively in the r–z plane; the deviator gets the elastic trial `2G dev(D) Δt`
 //! and is returned to the yield surface (with the adiabatic heating of the 3D solid); the
 //! pressure comes from the equation of state at `ρ/ρ0 = V0/V`; forces of the volume-weighted
-//! ring (Benson 1992, §2.4), `f_a = 2π r̄ (σ − q) · b_a + 2π A (σ_θθ − q) / 4 e_r`, plus
+//! ring (Benson 1992, §2), `f_a = 2π r̄ (σ − q) · b_a + 2π A (σ_θθ − q) / 4 e_r`, plus
 //! hourglass forces; the stable step.
 
 use coldspray_material::{Material, SymTensor};

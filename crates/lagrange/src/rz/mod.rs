@@ -1,9 +1,9 @@
 //! The axisymmetric (r–z) Lagrangian solid: 4-node ring elements with one-point integration
-//! (the volume-weighted form of Benson 1992, §2.4), the uniform in-plane strain rate of
+//! (the volume-weighted form of Benson 1992, §2), the uniform in-plane strain rate of
 //! Flanagan & Belytschko (1981) with the hoop rate `v_r / r` at the element centre,
 //! Flanagan–Belytschko hourglass control, the 3D solid's objective stress rate (rotation in
-//! the r–z plane), bulk viscosity, radial return and adiabatic heating, row-sum lumped ring
-//! masses, `v_r = 0` on the axis and the rigid wall `z = const`.
+//! the r–z plane), bulk viscosity, radial return and adiabatic heating, lumped ring masses
+//! (each element's shared equally by its nodes), `v_r = 0` on the axis and the rigid wall `z = const`.
 //!
 //! ```
 //! use coldspray_lagrange::{RigidWall, SolverSettings, rz::RzSolid};

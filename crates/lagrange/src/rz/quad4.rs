@@ -1,5 +1,5 @@
 //! Kinematics of the 4-node axisymmetric ring element with one-point integration
-//! (Benson 1992, §2.4, the volume-weighted form): the uniform in-plane gradient of
+//! (Benson 1992, §2, the volume-weighted form): the uniform in-plane gradient of
 //! Flanagan & Belytschko (1981) and the hoop strain rate `v_r / r` at the element centre.
 //!
 //! Nodes `[r, z]` go round the element counter-clockwise. Stress and strain rate are
@@ -103,9 +103,9 @@ pub fn characteristic_length(x: &[[f64; 2]; 4], area: f64) -> f64 {
 /// (the hoop row), `S₁ = Σ_a μ_a ((b̂_ar + h)² + b̂_az²)` and
 /// `S₂ = Σ_a μ_a |b̂_a|² + h² Σ_a μ_a`, from `(tr ε)² ≤ Σ m v² · S₁ / M` and
 /// `|ε|² ≤ Σ m v² · S₂ / M` (Cauchy–Schwarz weighted by the masses), as Flanagan &
-/// Belytschko's bound for the hexahedron. `λ⁺ = max(λ, 0)`; `ρc² = K + 4G/3`. A square far
-/// from the axis gets `h_e / √2`; one on the axis, whose axis nodes carry a sixth of its
-/// mass each, `2 √((λ + 2G)/(10.5 λ + 27 G)) h_e` (0.58 h_e for ν = 0.34).
+/// Belytschko's bound for the hexahedron. `λ⁺ = max(λ, 0)`; `ρc² = K + 4G/3`. With the
+/// quarter shares of [`crate::RzSolid`] a square far from the axis gets `h_e / √2`, one on
+/// the axis `2 √((λ + 2G)/(12 λ + 24 G)) h_e` (0.58 h_e for ν = 0.34).
 #[inline]
 pub fn stable_length(
     g: &QuadGeometry,
@@ -124,45 +124,6 @@ pub fn stable_length(
         s2 += w * (br * br + bz * bz + h * h);
     }
     2.0 * (dilatational / (lambda.max(0.0) * s1 + 2.0 * shear * s2)).sqrt()
-}
-
-/// Two-point Gauss abscissae on [−1, 1] (weights 1).
-const GAUSS2: [f64; 2] = [-0.577_350_269_189_625_8, 0.577_350_269_189_625_8];
-
-/// Natural coordinates of the nodes.
-const NATURAL: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
-
-/// Row-sum lumped ring volumes `2π ∫ N_a r dA` of the four nodes (m³), by 2 × 2 Gauss
-/// quadrature (exact: the integrand is cubic in each natural coordinate). They sum to the
-/// exact ring volume `2π ∫ r dA`; a node on the axis gets a share too (a sixth of a square
-/// element's volume, against the third of its off-axis neighbour).
-pub fn lumped_volumes(x: &[[f64; 2]; 4]) -> [f64; 4] {
-    let mut m = [0.0; 4];
-    for &s in &GAUSS2 {
-        for &t in &GAUSS2 {
-            let n: [f64; 4] = std::array::from_fn(|a| {
-                0.25 * (1.0 + NATURAL[a][0] * s) * (1.0 + NATURAL[a][1] * t)
-            });
-            let (mut r, mut j) = (0.0, [[0.0; 2]; 2]);
-            for a in 0..4 {
-                r += n[a] * x[a][0];
-                let dn = [
-                    0.25 * NATURAL[a][0] * (1.0 + NATURAL[a][1] * t),
-                    0.25 * NATURAL[a][1] * (1.0 + NATURAL[a][0] * s),
-                ];
-                for i in 0..2 {
-                    for k in 0..2 {
-                        j[i][k] += x[a][i] * dn[k];
-                    }
-                }
-            }
-            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-            for a in 0..4 {
-                m[a] += 2.0 * std::f64::consts::PI * n[a] * r * det;
-            }
-        }
-    }
-    m
 }
 
 #[cfg(test)]
@@ -185,33 +146,18 @@ mod tests {
     }
 
     #[test]
-    fn lumped_volumes_sum_to_the_exact_ring_volume() {
-        let x = distorted();
-        let m = lumped_volumes(&x);
-        let exact = 2.0 * std::f64::consts::PI * coldspray_mesh::quad_mesh::quad_radial_moment(&x);
-        assert!((m.iter().sum::<f64>() - exact).abs() < 1e-14 * exact);
-        let sq = lumped_volumes(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
-        let total: f64 = sq.iter().sum();
-        assert!((sq[0] / total - 1.0 / 6.0).abs() < 1e-14);
-        assert!((sq[1] / total - 1.0 / 3.0).abs() < 1e-14);
-    }
-
-    #[test]
     fn stable_length_of_squares_off_and_on_the_axis() {
         let (lambda, g) = (2.125, 1.0);
         let m = lambda + 2.0 * g;
         let square = |r0: f64| [[r0, 0.0], [r0 + 1.0, 0.0], [r0 + 1.0, 1.0], [r0, 1.0]];
-        let shares = |x: &[[f64; 2]; 4]| {
-            let v = lumped_volumes(x);
-            let t: f64 = v.iter().sum();
-            v.map(|m| t / m)
-        };
+        let shares = [4.0; 4];
         let far = square(1e6);
-        let l = stable_length(&geometry(&far), &shares(&far), lambda, g, m);
+        let l = stable_length(&geometry(&far), &shares, lambda, g, m);
         assert!((l - 0.5f64.sqrt()).abs() < 1e-5, "{l}");
+        // On the axis the hoop row adds to the strain: S₁ = S₂ = 12/h².
         let axis = square(0.0);
-        let l = stable_length(&geometry(&axis), &shares(&axis), lambda, g, m);
-        let expect = 2.0 * (m / (10.5 * lambda + 27.0 * g)).sqrt();
+        let l = stable_length(&geometry(&axis), &shares, lambda, g, m);
+        let expect = 2.0 * (m / (12.0 * lambda + 24.0 * g)).sqrt();
         assert!((l - expect).abs() < 1e-12, "{l} vs {expect}");
     }
 

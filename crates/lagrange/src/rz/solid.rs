@@ -11,16 +11,19 @@
 //! components, the prescribed velocities and the rigid wall, then `x^{n+1} = x^n + Δt v^{n+½}`.
 //!
 //! Positions and velocities are `[r, z]`; masses, forces, momenta and energies are those of
-//! the whole body of revolution. Masses are the row sums of the consistent ring mass,
-//! `m_a = Σ_e ρ0 2π ∫_e N_a r dA`: a node on the axis gets a share of its elements' mass
-//! (a sixth of a square element's, [`crate::rz::quad4::lumped_volumes`]), never zero, and
-//! the stable step ([`crate::rz::quad4::stable_length`]) bounds the highest frequency with
-//! these masses, so the light axis nodes stay stable. Nodes on the axis (`r = 0`) keep
-//! `v_r = 0`. Results do not depend on the number of threads: elements write their forces to
+//! the whole body of revolution. Each element's ring mass `ρ0 2π ∫_e r dA` is shared equally
+//! by its four nodes (as the hexahedron's by its eight), so a node on the axis gets as much
+//! of an element as its neighbour off the axis, never zero; this is the split of the
+//! one-point forces `2π r̄ σ·b_a`, so that a uniform column keeps its nodes together (the row
+//! sums `ρ0 2π ∫ N_a r dA` would give the axis nodes half the mass for the same force, and a
+//! shear wave between the axis column and the next). The stable step
+//! ([`crate::rz::quad4::stable_length`]) bounds the highest frequency of the element with
+//! these masses, the hoop row included. Nodes on the axis (`r = 0`) keep `v_r = 0`. Results do not depend on the number of threads: elements write their forces to
 //! their own buffer and each node gathers them in a fixed order.
 
 use coldspray_material::{Material, SymTensor};
 use coldspray_mesh::QuadMesh;
+use coldspray_mesh::quad_mesh::quad_radial_moment;
 use rayon::prelude::*;
 
 use crate::element::{ElementEnergy, YieldCache};
@@ -28,7 +31,7 @@ use crate::energy::Energies;
 use crate::error::LagrangeError;
 use crate::rigid_wall::RigidWall;
 use crate::rz::element::{self, Context, Fixed, State};
-use crate::rz::quad4::{geometry, lumped_volumes};
+use crate::rz::quad4::geometry;
 use crate::settings::SolverSettings;
 use crate::solid::StepEstimate;
 use crate::stress_rate::{IDENTITY, Mat3};
@@ -75,7 +78,7 @@ pub struct RzSolid {
     positions: Vec<[f64; 2]>,
     /// Half-step velocities `v^{n−½} = [v_r, v_z]` (m/s).
     velocities: Vec<[f64; 2]>,
-    /// Lumped ring masses `Σ_e ρ0 2π ∫ N_a r dA` (kg).
+    /// Lumped ring masses `Σ_e ρ0 2π ∫_e r dA / 4` (kg).
     masses: Vec<f64>,
     /// `1/m`, 0 for a node no element touches (1/kg).
     inverse_masses: Vec<f64>,
@@ -175,16 +178,15 @@ impl RzSolid {
                     volume: v,
                 });
             }
-            let lumped = lumped_volumes(&x);
-            let total: f64 = lumped.iter().sum();
-            for (a, &n) in conn.iter().enumerate() {
-                masses[n] += material.density * lumped[a];
+            let ring = 2.0 * std::f64::consts::PI * quad_radial_moment(&x);
+            for &n in conn {
+                masses[n] += material.density * ring / 4.0;
                 counts[n + 1] += 1;
             }
             fixed.push(Fixed {
                 nodes: *conn,
                 reference_volume: v,
-                inverse_shares: lumped.map(|m| total / m),
+                inverse_shares: [4.0; 4],
             });
         }
         for n in 0..nn {
@@ -619,7 +621,7 @@ impl RzSolid {
         &mut self.velocities
     }
 
-    /// Lumped ring masses (kg).
+    /// Lumped ring masses, a quarter of each element's ring mass (kg).
     pub fn masses(&self) -> &[f64] {
         &self.masses
     }
