@@ -28,6 +28,20 @@ pub fn stopped(e: coldspray::DriverError, out: &Path) -> anyhow::Error {
     }
 }
 
+/// The error of a run that takes no checkpoints and ended early: stopped by Ctrl-C, it says
+/// where the outputs so far are; any other error passes through.
+pub fn stopped_without_checkpoint(e: coldspray::DriverError, out: &Path) -> anyhow::Error {
+    if let coldspray::DriverError::Stopped { time_ns } = e {
+        println!(
+            "stopped at t = {time_ns:.3} ns; the outputs so far are in {} (this model takes no checkpoints)",
+            out.display()
+        );
+        anyhow::anyhow!("stopped by Ctrl-C before the end time")
+    } else {
+        e.into()
+    }
+}
+
 /// On the first Ctrl-C ask the run to stop (it writes a checkpoint and its outputs); on a
 /// second one, leave at once.
 pub fn catch_ctrl_c() {

@@ -26,6 +26,8 @@ pub fn continue_rod(
 
 /// `coldspray run` of a rod modelled as Eulerian material.
 pub fn euler_rod(case: &Case, out: &Path) -> Result<()> {
-    let s = with_bar(|bar| coldspray::euler_rod::run_euler_rod(case, Some(out), bar))?;
+    progress::catch_ctrl_c();
+    let s = with_bar(|bar| coldspray::euler_rod::run_euler_rod(case, Some(out), bar))
+        .map_err(|e| progress::stopped_without_checkpoint(e, out))?;
     results::print_run(&s, out)
 }
