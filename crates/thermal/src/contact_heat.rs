@@ -242,26 +242,15 @@ impl ContactPairs {
     /// Both sides of pair `i` of the last pairing (module documentation, step 2).
     pub fn state(&self, i: usize, body: &BodySide<'_>, cells: &CellSide<'_>) -> PairState {
         let (v, c) = self.pairs[i];
-        let (mut t_a, mut c_a) = (0.0, 0.0);
-        for (n, &a) in body.facets[v.facet].iter().enumerate() {
-            t_a += v.weights[n] * body.temperature[a];
-            if self.node_share[a] > 0.0 {
-                c_a += v.weights[n] / self.node_share[a]
-                    * body.mass[a]
-                    * body.material.specific_heat.value(body.temperature[a]);
-            }
-        }
-        let t_b = cells.temperature[c];
-        let (mut c_b, mut dominant, mut dominant_mass) = (0.0, 0, 0.0);
-        for (m, mat) in cells.materials.iter().enumerate() {
-            let mass = cells.mass(m, c);
-            c_b += mass * mat.specific_heat.value(t_b);
-            if mass > dominant_mass {
-                dominant = m;
-                dominant_mass = mass;
-            }
-        }
-        c_b /= f64::from(self.cell_points[c]);
+        let (t_a, c_a) = body_state(
+            &body.facets[v.facet],
+            &v.weights,
+            &self.node_share,
+            body.temperature,
+            body.mass,
+            body.material,
+        );
+        let (t_b, c_b, dominant) = cell_state(cells, c, self.cell_points[c]);
         PairState {
             t_a,
             c_a,
@@ -292,40 +281,15 @@ impl ContactPairs {
         } = heat;
         for (i, &(v, c)) in self.pairs.iter().enumerate() {
             let s = self.state(i, body, cells);
-            let mut to_body = 0.0;
-            let mut to_cell = 0.0;
-            if rule.friction_heating && v.friction_heat > 0.0 {
-                if s.c_b > 0.0 {
-                    let f = rule.body_fraction(
-                        body.material,
-                        s.t_a,
-                        &cells.materials[s.dominant],
-                        s.t_b,
-                    );
-                    let (qa, qb) = split_friction_heat(v.friction_heat, f);
-                    to_body += qa;
-                    to_cell += qb;
-                    totals.friction_to_body += qa;
-                    totals.friction_to_cells += qb;
-                } else {
-                    to_body += v.friction_heat;
-                    totals.friction_to_body += v.friction_heat;
-                    totals.friction_without_cell += v.friction_heat;
-                }
-            }
-            if let Some(gap) = rule.gap.filter(|_| s.c_a > 0.0 && s.c_b > 0.0) {
-                let pair = GapPair {
-                    area: v.area,
-                    t_a: s.t_a,
-                    t_b: s.t_b,
-                    c_a: s.c_a,
-                    c_b: s.c_b,
-                };
-                let qg = gap.exchange(&pair, dt);
-                to_body += qg;
-                to_cell -= qg;
-                totals.gap_to_body += qg;
-            }
+            let (to_body, to_cell) = pair_heat(
+                rule,
+                body.material,
+                cells,
+                &s,
+                (v.friction_heat, v.area),
+                dt,
+                totals,
+            );
             for (n, &a) in body.facets[v.facet].iter().enumerate() {
                 node_heat[a] += v.weights[n] * to_body;
             }
@@ -345,28 +309,7 @@ impl ContactPairs {
         check_len("contact node temperature", nodes, body.temperature.len())?;
         check_len("contact node mass", nodes, body.mass.len())?;
         check_len("contact node heat", nodes, heat.node_heat.len())?;
-        let n = self.cell_points.len();
-        check_len("contact cell temperature", n, cells.temperature.len())?;
-        check_len("contact cell volume", n, cells.volume.len())?;
-        check_len("contact cell heat", n, heat.cell_heat.len())?;
-        check_len(
-            "contact materials",
-            cells.materials.len(),
-            cells.fields.len(),
-        )?;
-        if cells.materials.is_empty() {
-            return Err(ThermalError::InvalidParameter {
-                field: "contact materials",
-                value: 0.0,
-                allowed: "at least one material of the grid",
-            });
-        }
-        for f in cells.fields {
-            check_len("contact volume fraction", n, f.volume_fraction.len())?;
-            if let Some(d) = f.density {
-                check_len("contact density", n, d.len())?;
-            }
-        }
+        check_cells(cells, self.cell_points.len(), heat)?;
         if let Some(&a) = body.facets.iter().flatten().find(|&&a| a >= nodes) {
             return Err(ThermalError::InvalidParameter {
                 field: "contact facet node",
@@ -398,6 +341,113 @@ pub struct ContactHeat<'a> {
     pub cell_heat: &'a mut [f64],
     /// The running totals, added to pair by pair.
     pub totals: &'a mut ContactTotals,
+}
+
+/// The body's side `(T_a, C_a)` of a point on the face `nodes` with `weights`
+/// (module documentation, step 2): `T_a = Σ w_n T_n`, `C_a = Σ w_n / Σ_p w_{p,n} M_n c_p(T_n)`.
+fn body_state(
+    nodes: &[usize],
+    weights: &[f64],
+    node_share: &[f64],
+    temperature: &[f64],
+    mass: &[f64],
+    material: &ThermalMaterial,
+) -> (f64, f64) {
+    let (mut t_a, mut c_a) = (0.0, 0.0);
+    for (n, &a) in nodes.iter().enumerate() {
+        t_a += weights[n] * temperature[a];
+        if node_share[a] > 0.0 {
+            c_a +=
+                weights[n] / node_share[a] * mass[a] * material.specific_heat.value(temperature[a]);
+        }
+    }
+    (t_a, c_a)
+}
+
+/// The cell's side `(T_b, C_b, dominant material)` of a pair with cell `c` shared by `points`
+/// pairs (module documentation, step 2).
+fn cell_state(cells: &CellSide<'_>, c: usize, points: u32) -> (f64, f64, usize) {
+    let t_b = cells.temperature[c];
+    let (mut c_b, mut dominant, mut dominant_mass) = (0.0, 0, 0.0);
+    for (m, mat) in cells.materials.iter().enumerate() {
+        let mass = cells.mass(m, c);
+        c_b += mass * mat.specific_heat.value(t_b);
+        if mass > dominant_mass {
+            dominant = m;
+            dominant_mass = mass;
+        }
+    }
+    c_b /= f64::from(points);
+    (t_b, c_b, dominant)
+}
+
+/// Heat `(to body, to cell)` (J) of one pair in state `s` over `dt`, for a point with
+/// `(friction heat (J), area (m²))`, counted in `totals` (module documentation, steps 3 and 4).
+fn pair_heat(
+    rule: &ContactRule,
+    body_material: &ThermalMaterial,
+    cells: &CellSide<'_>,
+    s: &PairState,
+    (friction_heat, area): (f64, f64),
+    dt: f64,
+    totals: &mut ContactTotals,
+) -> (f64, f64) {
+    let mut to_body = 0.0;
+    let mut to_cell = 0.0;
+    if rule.friction_heating && friction_heat > 0.0 {
+        if s.c_b > 0.0 {
+            let f = rule.body_fraction(body_material, s.t_a, &cells.materials[s.dominant], s.t_b);
+            let (qa, qb) = split_friction_heat(friction_heat, f);
+            to_body += qa;
+            to_cell += qb;
+            totals.friction_to_body += qa;
+            totals.friction_to_cells += qb;
+        } else {
+            to_body += friction_heat;
+            totals.friction_to_body += friction_heat;
+            totals.friction_without_cell += friction_heat;
+        }
+    }
+    if let Some(gap) = rule.gap.filter(|_| s.c_a > 0.0 && s.c_b > 0.0) {
+        let pair = GapPair {
+            area,
+            t_a: s.t_a,
+            t_b: s.t_b,
+            c_a: s.c_a,
+            c_b: s.c_b,
+        };
+        let qg = gap.exchange(&pair, dt);
+        to_body += qg;
+        to_cell -= qg;
+        totals.gap_to_body += qg;
+    }
+    (to_body, to_cell)
+}
+
+/// Lengths of the cell side and of the cell heat against a pairing with `n` cells.
+fn check_cells(cells: &CellSide<'_>, n: usize, heat: &ContactHeat<'_>) -> Result<()> {
+    check_len("contact cell temperature", n, cells.temperature.len())?;
+    check_len("contact cell volume", n, cells.volume.len())?;
+    check_len("contact cell heat", n, heat.cell_heat.len())?;
+    check_len(
+        "contact materials",
+        cells.materials.len(),
+        cells.fields.len(),
+    )?;
+    if cells.materials.is_empty() {
+        return Err(ThermalError::InvalidParameter {
+            field: "contact materials",
+            value: 0.0,
+            allowed: "at least one material of the grid",
+        });
+    }
+    for f in cells.fields {
+        check_len("contact volume fraction", n, f.volume_fraction.len())?;
+        if let Some(d) = f.density {
+            check_len("contact density", n, d.len())?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -15,13 +15,11 @@
 //! `ρ c_p h² / 6k` on a uniform grid.
 
 use coldspray_mesh::RectilinearGrid;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, ThermalError, check_dt, check_len};
-use crate::properties::{
-    MAX_MATERIALS, ThermalMaterial, mixture_capacity, mixture_enthalpy, mixture_heat,
-};
+use crate::cell_kernel::{self, CellGeometry, CellScratch};
+use crate::error::{Result, ThermalError, check_len};
+use crate::properties::{MAX_MATERIALS, ThermalMaterial};
 
 /// Condition on one outer face of the grid.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -340,20 +338,40 @@ pub(crate) enum Link {
     Boundary { g: f64, t: f64 },
 }
 
+impl CellGeometry for GridGeometry {
+    type Links = [Link; 6];
+    #[inline]
+    fn cell_count(&self) -> usize {
+        GridGeometry::cell_count(self)
+    }
+    #[inline]
+    fn materials(&self) -> &[ThermalMaterial] {
+        &self.materials
+    }
+    #[inline]
+    fn check_fields(&self, fields: &[MaterialField<'_>]) -> Result<()> {
+        GridGeometry::check_fields(self, fields)
+    }
+    #[inline]
+    fn conductivity(&self, fields: &[MaterialField<'_>], c: usize) -> f64 {
+        GridGeometry::conductivity(self, fields, c)
+    }
+    #[inline]
+    fn masses(&self, fields: &[MaterialField<'_>], c: usize) -> Option<[f64; MAX_MATERIALS]> {
+        GridGeometry::masses(self, fields, c)
+    }
+    #[inline]
+    fn conductances(&self, k: &[f64], c: usize) -> [Link; 6] {
+        GridGeometry::conductances(self, k, c)
+    }
+}
+
 /// Explicit conduction on a rectilinear grid; owns its scratch, so a step never allocates.
 #[derive(Clone, Debug)]
 pub struct GridConduction {
     geo: GridGeometry,
-    /// Cell conductivity `Σ φ_m k_m` of the current step (W/(m·K)).
-    conductivity: Vec<f64>,
-    /// New temperatures (K).
-    next: Vec<f64>,
-    /// Boundary heat per z-plane (J), reduced in plane order.
-    plane_heat: Vec<f64>,
-    /// Smallest stable step per z-plane (s).
-    plane_dt: Vec<f64>,
-    /// First non-finite cell per z-plane (`usize::MAX` if none).
-    plane_bad: Vec<usize>,
+    /// Scratch of the step, reduced per z-plane in order.
+    scratch: CellScratch,
 }
 
 impl GridConduction {
@@ -365,16 +383,8 @@ impl GridConduction {
         settings: GridConductionSettings,
     ) -> Result<GridConduction> {
         let geo = GridGeometry::new(grid, materials, boundary, settings)?;
-        let n = geo.cell_count();
-        let nz = geo.n[2];
-        Ok(GridConduction {
-            geo,
-            conductivity: vec![0.0; n],
-            next: vec![0.0; n],
-            plane_heat: vec![0.0; nz],
-            plane_dt: vec![0.0; nz],
-            plane_bad: vec![usize::MAX; nz],
-        })
+        let scratch = CellScratch::new(geo.cell_count(), geo.n[0] * geo.n[1]);
+        Ok(GridConduction { geo, scratch })
     }
 
     /// Number of cells.
@@ -404,13 +414,7 @@ impl GridConduction {
         temperature: &mut [f64],
         dt: f64,
     ) -> Result<GridStepReport> {
-        check_dt(dt)?;
-        let report = self.run(fields, temperature, Some(dt))?;
-        temperature
-            .par_iter_mut()
-            .zip(self.next.par_iter())
-            .for_each(|(t, n)| *t = *n);
-        Ok(report)
+        self.scratch.step(&self.geo, fields, temperature, dt)
     }
 
     /// Largest stable explicit step `min_i C_i / Σ G` for the given state (s).
@@ -419,86 +423,8 @@ impl GridConduction {
         fields: &[MaterialField<'_>],
         temperature: &[f64],
     ) -> Result<f64> {
-        self.run(fields, temperature, None).map(|r| r.stable_dt)
-    }
-
-    /// Computes the new temperatures into `self.next` (when `dt` is given) and the stable step.
-    fn run(
-        &mut self,
-        fields: &[MaterialField<'_>],
-        temperature: &[f64],
-        dt: Option<f64>,
-    ) -> Result<GridStepReport> {
-        let geo = &self.geo;
-        geo.check_fields(fields)?;
-        check_len("temperature", geo.cell_count(), temperature.len())?;
-        crate::error::check_finite("cell", temperature)?;
-        let plane = geo.n[0] * geo.n[1];
-        self.conductivity
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, k)| *k = geo.conductivity(fields, c));
-        let k = &self.conductivity;
-        let t_now = temperature;
-        self.next
-            .par_chunks_mut(plane)
-            .zip(self.plane_heat.par_iter_mut())
-            .zip(self.plane_dt.par_iter_mut())
-            .zip(self.plane_bad.par_iter_mut())
-            .enumerate()
-            .for_each(|(p, (((next, heat), sdt), bad))| {
-                *heat = 0.0;
-                *sdt = f64::INFINITY;
-                *bad = usize::MAX;
-                for (local, out) in next.iter_mut().enumerate() {
-                    let c = p * plane + local;
-                    let ti = t_now[c];
-                    *out = ti;
-                    let Some(masses) = geo.masses(fields, c) else {
-                        continue;
-                    };
-                    let mut flow = 0.0;
-                    let mut boundary = 0.0;
-                    let mut g_sum = 0.0;
-                    for link in geo.conductances(k, c) {
-                        match link {
-                            Link::None => {}
-                            Link::Cell { g, j } => {
-                                flow += g * (t_now[j] - ti);
-                                g_sum += g;
-                            }
-                            Link::Boundary { g, t } => {
-                                boundary += g * (t - ti);
-                                g_sum += g;
-                            }
-                        }
-                    }
-                    let cap = mixture_capacity(&geo.materials, &masses, ti);
-                    if g_sum > 0.0 {
-                        *sdt = sdt.min(cap / g_sum);
-                    }
-                    if let Some(dt) = dt {
-                        *heat += boundary * dt;
-                        let t2 = mixture_heat(&geo.materials, &masses, ti, (flow + boundary) * dt);
-                        if !t2.is_finite() && *bad == usize::MAX {
-                            *bad = c;
-                        }
-                        *out = t2;
-                    }
-                }
-            });
-        if let Some(&c) = self.plane_bad.iter().find(|&&c| c != usize::MAX) {
-            return Err(ThermalError::NonFiniteTemperature {
-                location: "cell",
-                index: c,
-                value: self.next[c],
-            });
-        }
-        let stable_dt = self.plane_dt.iter().copied().fold(f64::INFINITY, f64::min);
-        Ok(GridStepReport {
-            boundary_heat: self.plane_heat.iter().sum(),
-            stable_dt,
-        })
+        self.scratch
+            .stable_time_step(&self.geo, fields, temperature)
     }
 
     /// Adds heat `heat[c]` (J) to each cell through its enthalpy (plastic work, friction or gap
@@ -509,22 +435,7 @@ impl GridConduction {
         temperature: &mut [f64],
         heat: &[f64],
     ) -> Result<f64> {
-        let geo = &self.geo;
-        geo.check_fields(fields)?;
-        check_len("temperature", geo.cell_count(), temperature.len())?;
-        check_len("heat", geo.cell_count(), heat.len())?;
-        let mut lost = 0.0;
-        for (c, (t, &q)) in temperature.iter_mut().zip(heat).enumerate() {
-            if q == 0.0 {
-                continue;
-            }
-            match geo.masses(fields, c) {
-                Some(m) => *t = mixture_heat(&geo.materials, &m, *t, q),
-                None => lost += q,
-            }
-        }
-        crate::error::check_finite("cell", temperature)?;
-        Ok(lost)
+        cell_kernel::add_heat(&self.geo, fields, temperature, heat)
     }
 
     /// Heat capacity `Σ_m M_m c_p,m(T)` of each cell (J/K) into `out`; `0` for void cells.
@@ -534,30 +445,13 @@ impl GridConduction {
         temperature: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
-        let geo = &self.geo;
-        geo.check_fields(fields)?;
-        check_len("temperature", geo.cell_count(), temperature.len())?;
-        check_len("heat capacity", geo.cell_count(), out.len())?;
-        out.par_iter_mut().enumerate().for_each(|(c, o)| {
-            *o = geo.masses(fields, c).map_or(0.0, |m| {
-                mixture_capacity(&geo.materials, &m, temperature[c])
-            });
-        });
-        Ok(())
+        cell_kernel::heat_capacity_into(&self.geo, fields, temperature, out)
     }
 
     /// Total enthalpy `Σ_i Σ_m M_m h_m(T_i)` of the grid (J), relative to the datum of the
     /// materials' enthalpy; summed in cell order.
     pub fn total_enthalpy(&self, fields: &[MaterialField<'_>], temperature: &[f64]) -> Result<f64> {
-        let geo = &self.geo;
-        geo.check_fields(fields)?;
-        check_len("temperature", geo.cell_count(), temperature.len())?;
-        Ok((0..geo.cell_count())
-            .filter_map(|c| {
-                geo.masses(fields, c)
-                    .map(|m| mixture_enthalpy(&geo.materials, &m, temperature[c]))
-            })
-            .sum())
+        cell_kernel::total_enthalpy(&self.geo, fields, temperature)
     }
 }
 

@@ -24,7 +24,8 @@
 use coldspray_mesh::{HEX_NATURAL, HexMesh};
 use rayon::prelude::*;
 
-use crate::error::{Result, ThermalError, check_dt, check_finite, check_len};
+use crate::error::{Result, ThermalError, check_finite, check_len};
+use crate::nodal_kernel::{NodalCore, check_elements};
 use crate::properties::ThermalMaterial;
 
 const G: f64 = 0.577_350_269_189_625_8;
@@ -124,28 +125,9 @@ pub struct HexStepReport {
 /// Explicit conduction in one hexahedral body of one material; owns its scratch.
 #[derive(Clone, Debug)]
 pub struct HexConduction {
-    material: ThermalMaterial,
-    elements: Vec<[usize; 8]>,
-    /// Element mass `ρ V_e⁰` (kg), constant under deformation.
-    element_mass: Vec<f64>,
-    /// Lumped nodal mass `Σ_e m_e / 8` (kg).
-    node_mass: Vec<f64>,
-    /// Node → (element · 8 + local node) adjacency, CSR offsets and entries.
-    adj_ptr: Vec<usize>,
-    adj: Vec<usize>,
-    /// Fixed-temperature nodes (K) and a per-node flag.
-    fixed: Vec<(usize, f64)>,
-    is_fixed: Vec<bool>,
+    /// Masses, adjacency, fixed nodes and scratch.
+    core: NodalCore<8>,
     dn: [[[f64; 3]; 8]; 8],
-    /// Heat rate into each element node `−Σ_b K_ab T_b` (W).
-    elem_flux: Vec<[f64; 8]>,
-    /// Row sums `Σ_b |K_ab|` per element node (W/K).
-    elem_rowabs: Vec<[f64; 8]>,
-    /// Smallest Jacobian per element and its Gauss point.
-    elem_check: Vec<(usize, f64)>,
-    next: Vec<f64>,
-    node_dt: Vec<f64>,
-    node_flux: Vec<f64>,
 }
 
 impl HexConduction {
@@ -153,17 +135,7 @@ impl HexConduction {
     pub fn new(mesh: &HexMesh, material: ThermalMaterial) -> Result<HexConduction> {
         material.validate()?;
         let n = mesh.nodes.len();
-        for (e, el) in mesh.elements.iter().enumerate() {
-            if let Some(&bad) = el.iter().find(|&&a| a >= n) {
-                return Err(ThermalError::IndexOutOfRange {
-                    what: "element",
-                    index: e,
-                    target: "node",
-                    reference: bad,
-                    count: n,
-                });
-            }
-        }
+        check_elements(&mesh.elements, n)?;
         let dn = gauss_derivatives();
         let mut element_mass = Vec::with_capacity(mesh.elements.len());
         for (e, el) in mesh.elements.iter().enumerate() {
@@ -178,118 +150,58 @@ impl HexConduction {
             element_mass.push(material.density * v);
         }
         let mut node_mass = vec![0.0; n];
-        let mut count = vec![0usize; n + 1];
         for (e, el) in mesh.elements.iter().enumerate() {
             for &a in el {
                 node_mass[a] += element_mass[e] / 8.0;
-                count[a + 1] += 1;
             }
         }
-        for a in 0..n {
-            count[a + 1] += count[a];
-        }
-        let adj_ptr = count.clone();
-        let mut fill = count;
-        let mut adj = vec![0; adj_ptr[n]];
-        for (e, el) in mesh.elements.iter().enumerate() {
-            for (l, &a) in el.iter().enumerate() {
-                adj[fill[a]] = e * 8 + l;
-                fill[a] += 1;
-            }
-        }
-        let ne = mesh.elements.len();
-        Ok(HexConduction {
-            material,
-            elements: mesh.elements.clone(),
-            element_mass,
-            node_mass,
-            adj_ptr,
-            adj,
-            fixed: Vec::new(),
-            is_fixed: vec![false; n],
-            dn,
-            elem_flux: vec![[0.0; 8]; ne],
-            elem_rowabs: vec![[0.0; 8]; ne],
-            elem_check: vec![(0, 0.0); ne],
-            next: vec![0.0; n],
-            node_dt: vec![0.0; n],
-            node_flux: vec![0.0; n],
-        })
+        let core = NodalCore::new(material, mesh.elements.clone(), element_mass, node_mass);
+        Ok(HexConduction { core, dn })
     }
 
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
-        self.node_mass.len()
+        self.core.node_count()
     }
 
     /// Number of elements.
     pub fn element_count(&self) -> usize {
-        self.elements.len()
+        self.core.elements.len()
     }
 
     /// The material.
     pub fn material(&self) -> &ThermalMaterial {
-        &self.material
+        &self.core.material
     }
 
     /// Lumped nodal masses (kg).
     pub fn node_masses(&self) -> &[f64] {
-        &self.node_mass
+        &self.core.node_mass
     }
 
     /// Element masses (kg).
     pub fn element_masses(&self) -> &[f64] {
-        &self.element_mass
+        &self.core.element_mass
     }
 
     /// Element connectivity (VTK order).
     pub fn elements(&self) -> &[[usize; 8]] {
-        &self.elements
+        &self.core.elements
     }
 
     /// Holds `nodes` at temperature `t` (K) from now on (Dirichlet condition).
     pub fn fix_nodes(&mut self, nodes: &[usize], t: f64) -> Result<()> {
-        if !(t > 0.0 && t.is_finite()) {
-            return Err(ThermalError::InvalidParameter {
-                field: "fixed node temperature",
-                value: t,
-                allowed: "positive and finite (K)",
-            });
-        }
-        let n = self.node_count();
-        for (i, &a) in nodes.iter().enumerate() {
-            if a >= n {
-                return Err(ThermalError::IndexOutOfRange {
-                    what: "fixed node",
-                    index: i,
-                    target: "node",
-                    reference: a,
-                    count: n,
-                });
-            }
-        }
-        for &a in nodes {
-            if self.is_fixed[a] {
-                if let Some(entry) = self.fixed.iter_mut().find(|(b, _)| *b == a) {
-                    entry.1 = t;
-                }
-            } else {
-                self.is_fixed[a] = true;
-                self.fixed.push((a, t));
-            }
-        }
-        Ok(())
+        self.core.fix_nodes(nodes, t)
     }
 
     /// Releases every fixed node.
     pub fn clear_fixed(&mut self) {
-        self.fixed.clear();
-        self.is_fixed.iter_mut().for_each(|f| *f = false);
+        self.core.clear_fixed();
     }
 
     /// Fixed nodes and their temperatures (K).
     pub fn fixed_nodes(&self) -> &[(usize, f64)] {
-        &self.fixed
+        &self.core.fixed
     }
 
     /// One explicit step of length `dt` (s) on the geometry `positions` (m, current nodes):
@@ -300,131 +212,26 @@ impl HexConduction {
         temperature: &mut [f64],
         dt: f64,
     ) -> Result<HexStepReport> {
-        check_dt(dt)?;
-        check_len("temperature", self.node_count(), temperature.len())?;
-        for &(a, t) in &self.fixed {
-            temperature[a] = t;
-        }
-        let report = self.run(positions, temperature, Some(dt))?;
-        temperature
-            .par_iter_mut()
-            .zip(self.next.par_iter())
-            .for_each(|(t, n)| *t = *n);
-        Ok(report)
-    }
-
-    /// Largest stable explicit step (Gershgorin bound, s) for the geometry and temperatures.
-    pub fn stable_time_step(&mut self, positions: &[[f64; 3]], temperature: &[f64]) -> Result<f64> {
-        self.run(positions, temperature, None).map(|r| r.stable_dt)
-    }
-
-    /// Computes the heat flows, the new temperatures into `self.next` (when `dt` is given) and
-    /// the stable step.
-    fn run(
-        &mut self,
-        positions: &[[f64; 3]],
-        temperature: &[f64],
-        dt: Option<f64>,
-    ) -> Result<HexStepReport> {
-        let n = self.node_count();
-        check_len("positions", n, positions.len())?;
-        check_len("temperature", n, temperature.len())?;
-        check_finite("node", temperature)?;
-        let k = self.material.conductivity;
-        let dn = &self.dn;
-        let t_now = temperature;
-        self.elements
-            .par_iter()
-            .zip(self.elem_flux.par_iter_mut())
-            .zip(self.elem_rowabs.par_iter_mut())
-            .zip(self.elem_check.par_iter_mut())
-            .for_each(|(((el, flux), rowabs), check)| {
-                let x = gather(positions, el);
-                match element_conductance(dn, &x, k) {
-                    Ok(ke) => {
-                        *check = (0, 1.0);
-                        for a in 0..8 {
-                            let mut f = 0.0;
-                            let mut r = 0.0;
-                            for b in 0..8 {
-                                f -= ke[a][b] * t_now[el[b]];
-                                r += ke[a][b].abs();
-                            }
-                            flux[a] = f;
-                            rowabs[a] = r;
-                        }
-                    }
-                    Err(bad) => *check = bad,
-                }
-            });
-        if let Some((e, &(point, det_j))) = self
-            .elem_check
-            .iter()
-            .enumerate()
-            .find(|(_, c)| c.1.is_nan() || c.1 <= 0.0)
-        {
-            return Err(ThermalError::InvertedElement {
-                element: e,
-                point,
-                det_j,
-            });
-        }
-        let (flux, rowabs) = (&self.elem_flux, &self.elem_rowabs);
-        let (adj_ptr, adj) = (&self.adj_ptr, &self.adj);
-        let (mass, is_fixed, mat) = (&self.node_mass, &self.is_fixed, &self.material);
-        self.next
-            .par_iter_mut()
-            .zip(self.node_dt.par_iter_mut())
-            .zip(self.node_flux.par_iter_mut())
-            .enumerate()
-            .for_each(|(a, ((next, sdt), nflux))| {
-                let mut q = 0.0;
-                let mut r = 0.0;
-                for &ev in &adj[adj_ptr[a]..adj_ptr[a + 1]] {
-                    q += flux[ev / 8][ev % 8];
-                    r += rowabs[ev / 8][ev % 8];
-                }
-                *nflux = q;
-                let ta = t_now[a];
-                *next = ta;
-                *sdt = f64::INFINITY;
-                if is_fixed[a] || mass[a] <= 0.0 {
-                    return;
-                }
-                if r > 0.0 {
-                    *sdt = 2.0 * mass[a] * mat.specific_heat.value(ta) / r;
-                }
-                if let Some(dt) = dt {
-                    *next = mat.specific_heat.heat(ta, q * dt / mass[a]);
-                }
-            });
-        let stable_dt = self.node_dt.iter().copied().fold(f64::INFINITY, f64::min);
-        let mut boundary_heat = 0.0;
-        if let Some(dt) = dt {
-            check_finite("node", &self.next)?;
-            for &(a, _) in &self.fixed {
-                boundary_heat -= self.node_flux[a] * dt;
-            }
-        }
+        let (dn, k) = (&self.dn, self.core.material.conductivity);
+        let ke = |el: &[usize; 8]| element_conductance(dn, &gather(positions, el), k);
+        let (boundary_heat, stable_dt) = self.core.step(positions, temperature, dt, ke)?;
         Ok(HexStepReport {
             boundary_heat,
             stable_dt,
         })
     }
 
+    /// Largest stable explicit step (Gershgorin bound, s) for the geometry and temperatures.
+    pub fn stable_time_step(&mut self, positions: &[[f64; 3]], temperature: &[f64]) -> Result<f64> {
+        let (dn, k) = (&self.dn, self.core.material.conductivity);
+        let ke = |el: &[usize; 8]| element_conductance(dn, &gather(positions, el), k);
+        self.core.stable_time_step(positions, temperature, ke)
+    }
+
     /// Adds heat `heat[a]` (J) to each node through its enthalpy (gap or friction heat).
     /// Heat on fixed nodes is absorbed by the boundary.
     pub fn add_nodal_heat(&self, temperature: &mut [f64], heat: &[f64]) -> Result<()> {
-        let n = self.node_count();
-        check_len("temperature", n, temperature.len())?;
-        check_len("heat", n, heat.len())?;
-        let (mass, fixed, mat) = (&self.node_mass, &self.is_fixed, &self.material);
-        temperature.par_iter_mut().enumerate().for_each(|(a, t)| {
-            if !fixed[a] && mass[a] > 0.0 && heat[a] != 0.0 {
-                *t = mat.specific_heat.heat(*t, heat[a] / mass[a]);
-            }
-        });
-        check_finite("node", temperature)
+        self.core.add_nodal_heat(temperature, heat)
     }
 
     /// Adds element heat `heat[e]` (J; plastic work times the inelastic heat fraction) to the
@@ -433,8 +240,12 @@ impl HexConduction {
         let n = self.node_count();
         check_len("temperature", n, temperature.len())?;
         check_len("element heat", self.element_count(), heat.len())?;
-        let (adj_ptr, adj) = (&self.adj_ptr, &self.adj);
-        let (mass, fixed, mat) = (&self.node_mass, &self.is_fixed, &self.material);
+        let (adj_ptr, adj) = (&self.core.adj_ptr, &self.core.adj);
+        let (mass, fixed, mat) = (
+            &self.core.node_mass,
+            &self.core.is_fixed,
+            &self.core.material,
+        );
         temperature.par_iter_mut().enumerate().for_each(|(a, t)| {
             let q: f64 = adj[adj_ptr[a]..adj_ptr[a + 1]]
                 .iter()
@@ -453,9 +264,9 @@ impl HexConduction {
     pub fn element_temperatures_into(&self, nodal: &[f64], out: &mut [f64]) -> Result<()> {
         check_len("temperature", self.node_count(), nodal.len())?;
         check_len("element temperature", self.element_count(), out.len())?;
-        let c = &self.material.specific_heat;
+        let c = &self.core.material.specific_heat;
         out.par_iter_mut()
-            .zip(self.elements.par_iter())
+            .zip(self.core.elements.par_iter())
             .for_each(|(o, el)| {
                 let t0 = nodal[el[0]];
                 let h0 = c.enthalpy(t0);
@@ -470,12 +281,12 @@ impl HexConduction {
     pub fn nodal_temperatures_into(&self, element: &[f64], out: &mut [f64]) -> Result<()> {
         check_len("element temperature", self.element_count(), element.len())?;
         check_len("temperature", self.node_count(), out.len())?;
-        let c = &self.material.specific_heat;
+        let c = &self.core.material.specific_heat;
         let (adj_ptr, adj, em, nm) = (
-            &self.adj_ptr,
-            &self.adj,
-            &self.element_mass,
-            &self.node_mass,
+            &self.core.adj_ptr,
+            &self.core.adj,
+            &self.core.element_mass,
+            &self.core.node_mass,
         );
         out.par_iter_mut().enumerate().for_each(|(a, o)| {
             let list = &adj[adj_ptr[a]..adj_ptr[a + 1]];
@@ -501,12 +312,12 @@ impl HexConduction {
     pub fn add_nodal_heat_to_elements(&self, element: &mut [f64], heat: &[f64]) -> Result<()> {
         check_len("element temperature", self.element_count(), element.len())?;
         check_len("heat", self.node_count(), heat.len())?;
-        let c = &self.material.specific_heat;
-        let nm = &self.node_mass;
+        let c = &self.core.material.specific_heat;
+        let nm = &self.core.node_mass;
         element
             .par_iter_mut()
-            .zip(self.elements.par_iter())
-            .zip(self.element_mass.par_iter())
+            .zip(self.core.elements.par_iter())
+            .zip(self.core.element_mass.par_iter())
             .for_each(|((t, el), &m)| {
                 let q: f64 = el
                     .iter()
@@ -524,24 +335,12 @@ impl HexConduction {
 
     /// Nodal heat capacity `M_a c_p(T_a)` (J/K) into `out` (for the gap exchange).
     pub fn heat_capacity_into(&self, temperature: &[f64], out: &mut [f64]) -> Result<()> {
-        check_len("temperature", self.node_count(), temperature.len())?;
-        check_len("heat capacity", self.node_count(), out.len())?;
-        for (a, o) in out.iter_mut().enumerate() {
-            *o = self.node_mass[a] * self.material.specific_heat.value(temperature[a]);
-        }
-        Ok(())
+        self.core.heat_capacity_into(temperature, out)
     }
 
     /// Total enthalpy `Σ_a M_a h(T_a)` (J), summed in node order.
     pub fn total_enthalpy(&self, temperature: &[f64]) -> Result<f64> {
-        check_len("temperature", self.node_count(), temperature.len())?;
-        let c = &self.material.specific_heat;
-        Ok(self
-            .node_mass
-            .iter()
-            .zip(temperature)
-            .map(|(m, &t)| m * c.enthalpy(t))
-            .sum())
+        self.core.total_enthalpy(temperature)
     }
 
     pub(crate) fn gauss(&self) -> &[[[f64; 3]; 8]; 8] {

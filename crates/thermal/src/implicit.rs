@@ -33,6 +33,7 @@ use crate::grid_conduction::{
     GridBoundary, GridConductionSettings, GridGeometry, Link, MaterialField,
 };
 use crate::hex_conduction::{HexConduction, element_conductance, gather};
+use crate::nodal_kernel::Conductance;
 use crate::properties::{MAX_MATERIALS, ThermalMaterial};
 
 mod rz;
@@ -507,67 +508,15 @@ impl ImplicitHexConduction {
         positions: &[[f64; 3]],
         settings: ImplicitSettings,
     ) -> Result<ImplicitHexConduction> {
-        let n = body.node_count();
-        check_len("positions", n, positions.len())?;
-        // Lower-triangle pattern of the node graph.
-        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for el in body.elements() {
-            for &a in el {
-                for &bn in el {
-                    if a >= bn {
-                        cols[bn].push(a);
-                    }
-                }
-            }
-        }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for (j, c) in cols.iter_mut().enumerate() {
-            c.push(j);
-            c.sort_unstable();
-            c.dedup();
-            row_idx.extend_from_slice(c);
-            col_ptr.push(row_idx.len());
-        }
-        drop(cols);
-        let mut k = vec![0.0; row_idx.len()];
+        check_len("positions", body.node_count(), positions.len())?;
         let cond = body.material().conductivity;
-        for (e, el) in body.elements().iter().enumerate() {
-            let x = gather(positions, el);
-            let ke = element_conductance(body.gauss(), &x, cond).map_err(|(point, det_j)| {
-                ThermalError::InvertedElement {
-                    element: e,
-                    point,
-                    det_j,
-                }
-            })?;
-            for a in 0..8 {
-                for bl in 0..8 {
-                    let (r, c) = (el[a], el[bl]);
-                    if r < c {
-                        continue;
-                    }
-                    let col = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-                    if let Ok(p) = col.binary_search(&r) {
-                        k[col_ptr[c] + p] += ke[a][bl];
-                    }
-                }
-            }
-        }
-        let mut fixed = vec![None; n];
-        for &(a, t) in body.fixed_nodes() {
-            fixed[a] = Some(t);
-        }
-        let core = Core::new(
-            col_ptr,
-            row_idx,
-            k,
-            vec![0.0; n],
-            vec![body.material().clone()],
-            body.node_masses().to_vec(),
-            fixed,
+        let core = element_core(
+            body.elements(),
+            body.material(),
+            body.node_masses(),
+            body.fixed_nodes(),
             settings,
+            |el| element_conductance(body.gauss(), &gather(positions, el), cond),
         )?;
         Ok(ImplicitHexConduction { core })
     }
@@ -581,6 +530,78 @@ impl ImplicitHexConduction {
     pub fn factor_nonzeros(&self) -> usize {
         self.core.sys.l_values.len()
     }
+}
+
+/// The system of a body of `N`-node elements: the lower-triangle pattern of the node graph,
+/// `K = Σ_e K_e` with `ke` each element's conductance on the current geometry, the lumped
+/// `node_mass` of one `material`, and `fixed_nodes` as Dirichlet unknowns.
+fn element_core<const N: usize, F>(
+    elements: &[[usize; N]],
+    material: &ThermalMaterial,
+    node_mass: &[f64],
+    fixed_nodes: &[(usize, f64)],
+    settings: ImplicitSettings,
+    ke: F,
+) -> Result<Core>
+where
+    F: Fn(&[usize; N]) -> Conductance<N>,
+{
+    let n = node_mass.len();
+    let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for el in elements {
+        for &a in el {
+            for &bn in el {
+                if a >= bn {
+                    cols[bn].push(a);
+                }
+            }
+        }
+    }
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::new();
+    col_ptr.push(0);
+    for (j, c) in cols.iter_mut().enumerate() {
+        c.push(j);
+        c.sort_unstable();
+        c.dedup();
+        row_idx.extend_from_slice(c);
+        col_ptr.push(row_idx.len());
+    }
+    drop(cols);
+    let mut k = vec![0.0; row_idx.len()];
+    for (e, el) in elements.iter().enumerate() {
+        let ke = ke(el).map_err(|(point, det_j)| ThermalError::InvertedElement {
+            element: e,
+            point,
+            det_j,
+        })?;
+        for a in 0..N {
+            for bl in 0..N {
+                let (r, c) = (el[a], el[bl]);
+                if r < c {
+                    continue;
+                }
+                let col = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+                if let Ok(p) = col.binary_search(&r) {
+                    k[col_ptr[c] + p] += ke[a][bl];
+                }
+            }
+        }
+    }
+    let mut fixed = vec![None; n];
+    for &(a, t) in fixed_nodes {
+        fixed[a] = Some(t);
+    }
+    Core::new(
+        col_ptr,
+        row_idx,
+        k,
+        vec![0.0; n],
+        vec![material.clone()],
+        node_mass.to_vec(),
+        fixed,
+        settings,
+    )
 }
 
 #[cfg(test)]

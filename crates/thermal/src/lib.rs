@@ -13,6 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 #![warn(missing_docs)]
 
+mod cell_kernel;
 pub mod contact_heat;
 pub mod error;
 pub mod gap_conductance;
@@ -22,6 +23,7 @@ pub mod implicit;
 pub mod melt;
 pub mod melt_watch;
 pub mod mixed_cells;
+mod nodal_kernel;
 pub mod properties;
 pub mod quad_conduction;
 pub mod rz_conduction;

@@ -9,9 +9,10 @@
 use coldspray_coupling::{RzCellLocation, RzPointView};
 use coldspray_mesh::RzGrid;
 
-use super::{CellSide, ContactHeat, ContactRule, PairState};
+use super::{
+    CellSide, ContactHeat, ContactRule, PairState, body_state, cell_state, check_cells, pair_heat,
+};
 use crate::error::{Result, ThermalError, check_dt, check_len};
-use crate::gap_conductance::{GapPair, split_friction_heat};
 use crate::properties::ThermalMaterial;
 
 /// The body's side of an r–z contact: its outline segments and its nodes.
@@ -123,26 +124,15 @@ impl RzContactPairs {
     /// Both sides of pair `i` of the last pairing.
     pub fn state(&self, i: usize, body: &RzBodySide<'_>, cells: &CellSide<'_>) -> PairState {
         let (v, c) = self.pairs[i];
-        let (mut t_a, mut c_a) = (0.0, 0.0);
-        for (n, &a) in body.segments[v.segment].iter().enumerate() {
-            t_a += v.weights[n] * body.temperature[a];
-            if self.node_share[a] > 0.0 {
-                c_a += v.weights[n] / self.node_share[a]
-                    * body.mass[a]
-                    * body.material.specific_heat.value(body.temperature[a]);
-            }
-        }
-        let t_b = cells.temperature[c];
-        let (mut c_b, mut dominant, mut dominant_mass) = (0.0, 0, 0.0);
-        for (m, mat) in cells.materials.iter().enumerate() {
-            let mass = cells.mass(m, c);
-            c_b += mass * mat.specific_heat.value(t_b);
-            if mass > dominant_mass {
-                dominant = m;
-                dominant_mass = mass;
-            }
-        }
-        c_b /= f64::from(self.cell_points[c]);
+        let (t_a, c_a) = body_state(
+            &body.segments[v.segment],
+            &v.weights,
+            &self.node_share,
+            body.temperature,
+            body.mass,
+            body.material,
+        );
+        let (t_b, c_b, dominant) = cell_state(cells, c, self.cell_points[c]);
         PairState {
             t_a,
             c_a,
@@ -172,40 +162,15 @@ impl RzContactPairs {
         } = heat;
         for (i, &(v, c)) in self.pairs.iter().enumerate() {
             let s = self.state(i, body, cells);
-            let mut to_body = 0.0;
-            let mut to_cell = 0.0;
-            if rule.friction_heating && v.friction_heat > 0.0 {
-                if s.c_b > 0.0 {
-                    let f = rule.body_fraction(
-                        body.material,
-                        s.t_a,
-                        &cells.materials[s.dominant],
-                        s.t_b,
-                    );
-                    let (qa, qb) = split_friction_heat(v.friction_heat, f);
-                    to_body += qa;
-                    to_cell += qb;
-                    totals.friction_to_body += qa;
-                    totals.friction_to_cells += qb;
-                } else {
-                    to_body += v.friction_heat;
-                    totals.friction_to_body += v.friction_heat;
-                    totals.friction_without_cell += v.friction_heat;
-                }
-            }
-            if let Some(gap) = rule.gap.filter(|_| s.c_a > 0.0 && s.c_b > 0.0) {
-                let pair = GapPair {
-                    area: v.area,
-                    t_a: s.t_a,
-                    t_b: s.t_b,
-                    c_a: s.c_a,
-                    c_b: s.c_b,
-                };
-                let qg = gap.exchange(&pair, dt);
-                to_body += qg;
-                to_cell -= qg;
-                totals.gap_to_body += qg;
-            }
+            let (to_body, to_cell) = pair_heat(
+                rule,
+                body.material,
+                cells,
+                &s,
+                (v.friction_heat, v.area),
+                dt,
+                totals,
+            );
             for (n, &a) in body.segments[v.segment].iter().enumerate() {
                 node_heat[a] += v.weights[n] * to_body;
             }
@@ -224,28 +189,7 @@ impl RzContactPairs {
         check_len("contact node temperature", nodes, body.temperature.len())?;
         check_len("contact node mass", nodes, body.mass.len())?;
         check_len("contact node heat", nodes, heat.node_heat.len())?;
-        let n = self.cell_points.len();
-        check_len("contact cell temperature", n, cells.temperature.len())?;
-        check_len("contact cell volume", n, cells.volume.len())?;
-        check_len("contact cell heat", n, heat.cell_heat.len())?;
-        check_len(
-            "contact materials",
-            cells.materials.len(),
-            cells.fields.len(),
-        )?;
-        if cells.materials.is_empty() {
-            return Err(ThermalError::InvalidParameter {
-                field: "contact materials",
-                value: 0.0,
-                allowed: "at least one material of the grid",
-            });
-        }
-        for f in cells.fields {
-            check_len("contact volume fraction", n, f.volume_fraction.len())?;
-            if let Some(d) = f.density {
-                check_len("contact density", n, d.len())?;
-            }
-        }
+        check_cells(cells, self.cell_points.len(), heat)?;
         if let Some(&a) = body.segments.iter().flatten().find(|&&a| a >= nodes) {
             return Err(ThermalError::InvalidParameter {
                 field: "contact segment node",

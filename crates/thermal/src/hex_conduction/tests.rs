@@ -125,11 +125,16 @@ fn linear_field_on_the_sphere_o_grid_has_no_interior_heat_flow() {
         .collect();
     let surface: std::collections::HashSet<usize> =
         mesh.node_sets["surface"].iter().copied().collect();
-    body.run(&mesh.nodes, &t, None).unwrap();
-    let scale = body.node_flux.iter().map(|f| f.abs()).fold(0.0, f64::max);
+    body.stable_time_step(&mesh.nodes, &t).unwrap();
+    let scale = body
+        .core
+        .node_flux
+        .iter()
+        .map(|f| f.abs())
+        .fold(0.0, f64::max);
     let interior = (0..mesh.nodes.len())
         .filter(|a| !surface.contains(a))
-        .map(|a| body.node_flux[a].abs())
+        .map(|a| body.core.node_flux[a].abs())
         .fold(0.0, f64::max);
     assert!(scale > 0.0);
     assert!(

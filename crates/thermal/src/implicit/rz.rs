@@ -5,8 +5,8 @@
 
 use coldspray_mesh::RzGrid;
 
-use super::{Core, ImplicitReport, ImplicitSettings};
-use crate::error::{Result, ThermalError, check_len};
+use super::{Core, ImplicitReport, ImplicitSettings, element_core};
+use crate::error::{Result, check_len};
 use crate::grid_conduction::{GridConductionSettings, Link, MaterialField};
 use crate::properties::ThermalMaterial;
 use crate::quad_conduction::{QuadConduction, gather2, quad_conductance};
@@ -125,65 +125,15 @@ impl ImplicitQuadConduction {
         positions: &[[f64; 2]],
         settings: ImplicitSettings,
     ) -> Result<ImplicitQuadConduction> {
-        let n = body.node_count();
-        check_len("positions", n, positions.len())?;
-        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for el in body.elements() {
-            for &a in el {
-                for &bn in el {
-                    if a >= bn {
-                        cols[bn].push(a);
-                    }
-                }
-            }
-        }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for (j, c) in cols.iter_mut().enumerate() {
-            c.push(j);
-            c.sort_unstable();
-            c.dedup();
-            row_idx.extend_from_slice(c);
-            col_ptr.push(row_idx.len());
-        }
-        drop(cols);
-        let mut k = vec![0.0; row_idx.len()];
+        check_len("positions", body.node_count(), positions.len())?;
         let cond = body.material().conductivity;
-        for (e, el) in body.elements().iter().enumerate() {
-            let ke = quad_conductance(body.gauss(), &gather2(positions, el), cond).map_err(
-                |(point, det_j)| ThermalError::InvertedElement {
-                    element: e,
-                    point,
-                    det_j,
-                },
-            )?;
-            for a in 0..4 {
-                for bl in 0..4 {
-                    let (r, c) = (el[a], el[bl]);
-                    if r < c {
-                        continue;
-                    }
-                    let col = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-                    if let Ok(p) = col.binary_search(&r) {
-                        k[col_ptr[c] + p] += ke[a][bl];
-                    }
-                }
-            }
-        }
-        let mut fixed = vec![None; n];
-        for &(a, t) in body.fixed_nodes() {
-            fixed[a] = Some(t);
-        }
-        let core = Core::new(
-            col_ptr,
-            row_idx,
-            k,
-            vec![0.0; n],
-            vec![body.material().clone()],
-            body.node_masses().to_vec(),
-            fixed,
+        let core = element_core(
+            body.elements(),
+            body.material(),
+            body.node_masses(),
+            body.fixed_nodes(),
             settings,
+            |el| quad_conductance(body.gauss(), &gather2(positions, el), cond),
         )?;
         Ok(ImplicitQuadConduction { core })
     }
