@@ -127,33 +127,49 @@ pub fn write_vtu(
     point_data: &[NamedField<'_>],
     cell_data: &[NamedField<'_>],
 ) -> Result<(), VtkError> {
-    check_fields(point_data, "point", points.len())?;
+    write_unstructured(
+        path,
+        points.as_flattened(),
+        cells,
+        VTK_HEXAHEDRON,
+        point_data,
+        cell_data,
+    )
+}
+
+/// Write an unstructured grid of `N`-node cells of one VTK `cell_type` to `path` (`.vtu`):
+/// `xyz` the flattened 3D points, with point fields (one value per point) and cell fields (one
+/// value per cell); shared by the hexahedra and the r–z quadrilaterals.
+pub(crate) fn write_unstructured<const N: usize>(
+    path: &Path,
+    xyz: &[f64],
+    cells: &[[usize; N]],
+    cell_type: u8,
+    point_data: &[NamedField<'_>],
+    cell_data: &[NamedField<'_>],
+) -> Result<(), VtkError> {
+    let points = xyz.len() / 3;
+    check_fields(point_data, "point", points)?;
     check_fields(cell_data, "cell", cells.len())?;
     for (c, cell) in cells.iter().enumerate() {
-        if let Some(&node) = cell.iter().find(|&&n| n >= points.len()) {
+        if let Some(&node) = cell.iter().find(|&&n| n >= points) {
             return Err(VtkError::NodeOutOfRange {
                 cell: c,
                 node,
-                points: points.len(),
+                points,
             });
         }
     }
-    let mut s = String::with_capacity(64 + 45 * points.len() + 90 * cells.len());
+    let mut s = String::with_capacity(64 + 45 * points + (10 * N + 10) * cells.len());
     header(&mut s, "UnstructuredGrid");
     let _ = writeln!(
         s,
         "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-        points.len(),
+        points,
         cells.len()
     );
     s.push_str("      <Points>\n");
-    data_array(
-        &mut s,
-        "Float64",
-        "Points",
-        3,
-        &f64_bytes(points.as_flattened()),
-    );
+    data_array(&mut s, "Float64", "Points", 3, &f64_bytes(xyz));
     s.push_str("      </Points>\n      <Cells>\n");
     let conn: Vec<u8> = cells
         .as_flattened()
@@ -162,16 +178,10 @@ pub fn write_vtu(
         .collect();
     data_array(&mut s, "Int64", "connectivity", 1, &conn);
     let offsets: Vec<u8> = (1..=cells.len())
-        .flat_map(|c| (8 * c as i64).to_le_bytes())
+        .flat_map(|c| ((N * c) as i64).to_le_bytes())
         .collect();
     data_array(&mut s, "Int64", "offsets", 1, &offsets);
-    data_array(
-        &mut s,
-        "UInt8",
-        "types",
-        1,
-        &vec![VTK_HEXAHEDRON; cells.len()],
-    );
+    data_array(&mut s, "UInt8", "types", 1, &vec![cell_type; cells.len()]);
     s.push_str("      </Cells>\n");
     fields(&mut s, "PointData", point_data);
     fields(&mut s, "CellData", cell_data);

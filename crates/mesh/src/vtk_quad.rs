@@ -2,12 +2,9 @@
 //! with the r–z plane mapped to x–y (points `[r, z, 0]`), which ParaView opens as it is
 //! (the same inline binary arrays and atomic write as [`crate::vtk::write_vtu`]).
 
-use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::vtk::{
-    NamedField, VtkError, check_fields, data_array, f64_bytes, fields, header, write_atomic,
-};
+use crate::vtk::{NamedField, VtkError, write_unstructured};
 
 /// `VTK_QUAD` cell type.
 const VTK_QUAD: u8 = 9;
@@ -23,45 +20,8 @@ pub fn write_vtu_quads(
     point_data: &[NamedField<'_>],
     cell_data: &[NamedField<'_>],
 ) -> Result<(), VtkError> {
-    check_fields(point_data, "point", points.len())?;
-    check_fields(cell_data, "cell", cells.len())?;
-    for (c, cell) in cells.iter().enumerate() {
-        if let Some(&node) = cell.iter().find(|&&n| n >= points.len()) {
-            return Err(VtkError::NodeOutOfRange {
-                cell: c,
-                node,
-                points: points.len(),
-            });
-        }
-    }
-    let mut s = String::with_capacity(64 + 45 * points.len() + 50 * cells.len());
-    header(&mut s, "UnstructuredGrid");
-    let _ = writeln!(
-        s,
-        "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-        points.len(),
-        cells.len()
-    );
-    s.push_str("      <Points>\n");
     let xyz: Vec<f64> = points.iter().flat_map(|p| [p[0], p[1], 0.0]).collect();
-    data_array(&mut s, "Float64", "Points", 3, &f64_bytes(&xyz));
-    s.push_str("      </Points>\n      <Cells>\n");
-    let conn: Vec<u8> = cells
-        .as_flattened()
-        .iter()
-        .flat_map(|&n| (n as i64).to_le_bytes())
-        .collect();
-    data_array(&mut s, "Int64", "connectivity", 1, &conn);
-    let offsets: Vec<u8> = (1..=cells.len())
-        .flat_map(|c| (4 * c as i64).to_le_bytes())
-        .collect();
-    data_array(&mut s, "Int64", "offsets", 1, &offsets);
-    data_array(&mut s, "UInt8", "types", 1, &vec![VTK_QUAD; cells.len()]);
-    s.push_str("      </Cells>\n");
-    fields(&mut s, "PointData", point_data);
-    fields(&mut s, "CellData", cell_data);
-    s.push_str("    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
-    write_atomic(path, s.as_bytes())
+    write_unstructured(path, &xyz, cells, VTK_QUAD, point_data, cell_data)
 }
 
 #[cfg(test)]
