@@ -55,6 +55,19 @@ pub enum DriverError {
         /// What went wrong and where.
         source: crate::impact::ImpactError,
     },
+    /// Building the axisymmetric (r–z) impact model failed.
+    #[error("model setup: {0}")]
+    RzModel(Box<crate::rz_impact::RzImpactError>),
+    /// A step of the axisymmetric (r–z) impact model failed.
+    #[error("step {cycle} at t = {time_ns:.3} ns: {source}")]
+    RzStep {
+        /// Step at which it failed.
+        cycle: u64,
+        /// Simulated time (ns).
+        time_ns: f64,
+        /// What went wrong and where.
+        source: Box<crate::rz_impact::RzImpactError>,
+    },
     /// A model was asked to run a case with another kind of target.
     #[error("target: this model needs target {expected}")]
     TargetKind {

@@ -27,6 +27,8 @@ pub mod output;
 pub mod progress;
 pub mod run;
 pub mod run_state;
+pub mod rz_impact;
+pub mod rz_impact_run;
 pub mod section;
 pub mod time_loop;
 
@@ -38,4 +40,5 @@ pub use impact_run::{
 };
 pub use progress::{Progress, ProgressInfo, Silent};
 pub use run::{Model, ModelInfo, Summary, run, run_model};
+pub use rz_impact_run::{RzImpactRun, RzImpactSummary, run_rz_impact};
 pub use time_loop::Simulation;

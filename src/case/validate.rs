@@ -37,6 +37,19 @@ impl Case {
             });
         }
         let p = &self.particle;
+        if self.mesh.symmetry == Symmetry::Axisymmetric
+            && (self.target != Target::Substrate
+                || p.shape != Shape::Sphere
+                || p.formulation != Formulation::Lagrangian)
+        {
+            return Err(CaseError::OutOfRange {
+                field: "mesh.symmetry".into(),
+                value: "axisymmetric".into(),
+                allowed: "axisymmetric only for a Lagrangian sphere on the substrate (target \
+                          Substrate); quarter, half or full otherwise"
+                    .into(),
+            });
+        }
         range(
             "particle.diameter_um",
             p.diameter_um,
@@ -178,8 +191,21 @@ impl Case {
         let parts = match self.mesh.symmetry {
             Symmetry::Quarter => 4.0,
             Symmetry::Half => 2.0,
-            Symmetry::Full => 1.0,
+            Symmetry::Full | Symmetry::Axisymmetric => 1.0,
         };
+        if self.mesh.symmetry == Symmetry::Axisymmetric {
+            // The particle's half-disk and the r–z grid (validation allows only this pair).
+            let elements = std::f64::consts::PI / 8.0 * n * n;
+            let cells = self
+                .grid_spec()
+                .planned_rz_cells()
+                .map_err(|e| CaseError::OutOfRange {
+                    field: "substrate".into(),
+                    value: format!("{} cells per diameter", self.mesh.cells_per_diameter),
+                    allowed: format!("an r–z grid that can be built ({e})"),
+                })?;
+            return Ok(elements * BYTES_PER_ELEMENT + cells as f64 * BYTES_PER_CELL);
+        }
         let body = match self.particle.shape {
             Shape::Sphere => std::f64::consts::PI / 6.0 * n * n * n,
             Shape::Cylinder => {

@@ -28,6 +28,7 @@ pub fn cylinder(
     element_size: f64,
     symmetry: Symmetry,
 ) -> Result<HexMesh, MeshError> {
+    symmetry.three_dimensional("the cylinder mesh")?;
     positive("radius", radius)?;
     positive("length", length)?;
     positive("element_size", element_size)?;

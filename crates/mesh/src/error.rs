@@ -68,4 +68,12 @@ pub enum MeshError {
         /// The largest ratio allowed.
         max: f64,
     },
+    /// A 3D mesh or grid was asked of the axisymmetric model, which has none.
+    #[error(
+        "{what} is three-dimensional: symmetry axisymmetric has no 3D mesh (allowed here: quarter, half, full; the r–z model builds its own)"
+    )]
+    Axisymmetric {
+        /// The mesh or grid asked for.
+        what: &'static str,
+    },
 }

@@ -150,6 +150,7 @@ impl GridSpec {
 
     /// Plan the sides of all three axes and check the cell count of the 3D grid.
     fn plan(&self) -> Result<Vec<[Side; 2]>, MeshError> {
+        self.symmetry.three_dimensional("the 3D substrate grid")?;
         let sides = self.plan_sides()?;
         within_limit(sides.iter())?;
         Ok(sides)

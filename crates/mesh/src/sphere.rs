@@ -32,6 +32,7 @@ pub const MAX_ELEMENTS: u64 = 20_000_000;
 /// each shell has `⌈(R − a) / h⌉` radial layers. Node sets: `"x0"`, `"y0"` (symmetry planes
 /// that are present) and `"surface"` (nodes of the spherical surface).
 pub fn sphere(radius: f64, element_size: f64, symmetry: Symmetry) -> Result<HexMesh, MeshError> {
+    symmetry.three_dimensional("the sphere mesh")?;
     positive("radius", radius)?;
     positive("element_size", element_size)?;
     let a = INNER_FRACTION * radius;

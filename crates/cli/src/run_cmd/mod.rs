@@ -4,6 +4,7 @@
 
 mod impact;
 mod rod;
+mod rz_impact;
 
 use std::path::{Path, PathBuf};
 
@@ -74,6 +75,9 @@ pub fn run(args: RunArgs) -> Result<()> {
     let out = args
         .out
         .unwrap_or_else(|| folders::default_out(&case.name, ""));
+    if case.target == Target::Substrate && case.mesh.symmetry.is_axisymmetric() {
+        return rz_impact::run(&case, &out, every);
+    }
     if case.target == Target::Substrate {
         return impact::run(&case, &out, every);
     }
@@ -139,6 +143,9 @@ pub fn example(args: ExampleArgs) -> Result<()> {
 /// `coldspray check`.
 pub fn check(args: CheckArgs) -> Result<()> {
     let case = load(Some(&args.case), &args.set)?;
+    if case.target == Target::Substrate && case.mesh.symmetry.is_axisymmetric() {
+        return rz_impact::check(&case);
+    }
     if case.target == Target::Substrate {
         return impact::check(&case);
     }

@@ -1,0 +1,74 @@
+//! `coldspray run` and `coldspray check` for an impact case with `mesh.symmetry:
+//! axisymmetric`: the r–z model, its summary on the terminal. It takes no checkpoints and
+//! draws no pictures.
+
+use std::path::Path;
+
+use anyhow::Result;
+use coldspray::case::Case;
+use coldspray::rz_impact_run::{RzImpactRun, run_rz_impact};
+use tracing::info;
+
+use crate::folders;
+use crate::progress::{self, with_bar};
+use crate::results;
+
+/// Run an r–z impact case into `out` and print its results.
+pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()> {
+    if checkpoint_every.is_some() {
+        anyhow::bail!(
+            "--checkpoint-every-ns: the axisymmetric model (mesh.symmetry axisymmetric) takes no checkpoints"
+        );
+    }
+    let mut model = RzImpactRun::build(case)?;
+    folders::create_with_case(out, case)?;
+    let facts = model.info()?;
+    info!(
+        cells = facts.cells,
+        elements = facts.elements,
+        dt_ns = facts.time_step_ns,
+        steps = facts.estimated_steps,
+        "axisymmetric model built"
+    );
+    progress::catch_ctrl_c();
+    let result = with_bar(|bar| run_rz_impact(model, Some(out), bar));
+    let (result, _) = result.map_err(|e| match e {
+        coldspray::DriverError::Stopped { time_ns } => {
+            println!(
+                "stopped at t = {time_ns:.3} ns; the outputs so far are in {}",
+                out.display()
+            );
+            anyhow::anyhow!("stopped by Ctrl-C before the end time")
+        }
+        e => e.into(),
+    })?;
+    results::print_run(&result.summary, out)
+}
+
+/// `coldspray check` of an r–z impact case.
+pub fn check(case: &Case) -> Result<()> {
+    let mut model = RzImpactRun::build(case)?;
+    let i = model.info()?;
+    println!("case {} is valid", case.name);
+    println!(
+        "  particle        {} µm {} sphere at {} m/s, axisymmetric (r–z) model",
+        case.particle.diameter_um, model.particle_material.name, case.particle.velocity_m_s,
+    );
+    println!("  substrate       {}", model.substrate_material.name);
+    println!(
+        "  grid            {} × {} = {} r–z cells, refined size {:.3} µm",
+        i.grid[0], i.grid[1], i.cells, i.cell_size_um
+    );
+    println!(
+        "  particle        {} ring elements, {} nodes",
+        i.elements, i.nodes
+    );
+    println!("  coupling points {}", i.coupling_points);
+    println!(
+        "  time step       {:.4} ns, one for both (cfl {})",
+        i.time_step_ns, case.solver.cfl
+    );
+    println!("  steps to end    about {}", i.estimated_steps);
+    println!("  memory          {:.1} MB", i.memory_mb);
+    Ok(())
+}

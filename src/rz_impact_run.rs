@@ -1,0 +1,678 @@
+//! The run of an axisymmetric impact (`mesh.symmetry: axisymmetric`): the r–z model of
+//! [`crate::rz_impact`] built from the case, what `check` reports of it, and its
+//! [`Simulation`] for the time loop, which writes the 3D impact's `history.csv`,
+//! `summary.json` (the same keys, plus `model: "axisymmetric"`) and ParaView frames.
+
+use std::path::Path;
+
+use coldspray_euler::Boundary;
+use coldspray_euler::rz::RzBoundaries;
+use coldspray_material::{Material, ZERO_CELSIUS_K};
+use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd};
+use coldspray_mesh::{half_disk, write_vtu_quads};
+use serde::Serialize;
+
+use crate::case::{Case, CaseError, SubstrateBoundary, Target, ThermalMode};
+use crate::error::{DriverError, Guard};
+use crate::heat::HeatAccount;
+use crate::impact::ModelEnergies;
+use crate::impact_summary::{ImpactSummary, Outcome};
+use crate::materials::load_material_for;
+use crate::output::{ImpactRow, impact_history_csv};
+use crate::progress::Progress;
+use crate::run_state::ImpactTally;
+use crate::rz_impact::{RzImpactError, RzImpactModel, RzImpactSetup};
+use crate::time_loop::{self, LoopRecord, RecordOf, RunStatus, Schedule, Simulation, at_end};
+
+/// What `check` reports about an r–z impact model.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RzImpactInfo {
+    /// Substrate grid cells `[nr, nz]`.
+    pub grid: [usize; 2],
+    /// Substrate cells.
+    pub cells: usize,
+    /// Particle ring elements.
+    pub elements: usize,
+    /// Particle nodes.
+    pub nodes: usize,
+    /// Coupling points.
+    pub coupling_points: usize,
+    /// Refined cell size (µm).
+    pub cell_size_um: f64,
+    /// First time step, common to both sides (ns).
+    pub time_step_ns: f64,
+    /// Steps to the end time at that step (–).
+    pub estimated_steps: u64,
+    /// Approximate memory of the solvers (MB).
+    pub memory_mb: f64,
+}
+
+/// `summary.json` of an r–z impact: the 3D impact's summary, marked with its model.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RzImpactSummary {
+    /// `"axisymmetric"`.
+    pub model: &'static str,
+    /// The results and facts of the run, as the 3D impact's (energies and volumes of the
+    /// whole body of revolution).
+    #[serde(flatten)]
+    pub impact: ImpactSummary,
+}
+
+/// The loop record of an r–z run.
+pub type RzLoopState = LoopRecord<ImpactRow, ImpactTally, [Vec<PvdEntry>; 2]>;
+
+/// The result of an r–z impact run: its summary and its history.
+pub struct RzImpactResult {
+    /// `summary.json`.
+    pub summary: RzImpactSummary,
+    /// `history.csv`, one row per output interval.
+    pub history: Vec<ImpactRow>,
+}
+
+/// A case with `mesh.symmetry: axisymmetric`, built into the r–z model.
+pub struct RzImpactRun {
+    /// The case.
+    pub case: Case,
+    /// The coupled model.
+    pub model: RzImpactModel,
+    /// Particle material.
+    pub particle_material: Material,
+    /// Substrate material.
+    pub substrate_material: Material,
+    /// Refined cell size (m).
+    pub cell_size: f64,
+}
+
+impl RzImpactRun {
+    /// Validate the case and build the particle's half-section, the r–z substrate and
+    /// their coupling. The r–z model is adiabatic: `thermal.mode: coupled` is refused.
+    pub fn build(case: &Case) -> Result<RzImpactRun, DriverError> {
+        case.validate()?;
+        if !case.mesh.symmetry.is_axisymmetric() {
+            return Err(CaseError::OutOfRange {
+                field: "mesh.symmetry".into(),
+                value: format!("{:?}", case.mesh.symmetry).to_lowercase(),
+                allowed: "axisymmetric for the r–z model".into(),
+            }
+            .into());
+        }
+        if case.target != Target::Substrate {
+            return Err(DriverError::TargetKind {
+                expected: "Substrate",
+            });
+        }
+        if case.thermal.mode == ThermalMode::Coupled {
+            return Err(CaseError::OutOfRange {
+                field: "thermal.mode".into(),
+                value: "coupled".into(),
+                allowed: "adiabatic for mesh.symmetry axisymmetric (the r–z model has no \
+                          conduction yet)"
+                    .into(),
+            }
+            .into());
+        }
+        let p = &case.particle;
+        let s = &case.substrate;
+        let particle_material = load_material_for("particle.material", &p.material)?;
+        let substrate_material = load_material_for("substrate.material", &s.material)?;
+        for (field, t, m) in [
+            (
+                "particle.temperature_c",
+                p.temperature_c,
+                &particle_material,
+            ),
+            (
+                "substrate.temperature_c",
+                s.temperature_c,
+                &substrate_material,
+            ),
+        ] {
+            let tm = m.melting_temperature() - ZERO_CELSIUS_K;
+            if t >= tm {
+                return Err(CaseError::OutOfRange {
+                    field: field.into(),
+                    value: t.to_string(),
+                    allowed: format!("below the melting point of {}, {tm} °C", m.name),
+                }
+                .into());
+            }
+        }
+        let dp = p.diameter_um * 1e-6;
+        let h = dp / case.mesh.cells_per_diameter as f64;
+        let particle = half_disk(0.5 * dp, h)?;
+        let grid = case.grid_spec().build_rz()?;
+        // The outer radius and the bottom as asked, the top lets material and void out (as
+        // the 3D model's faces).
+        let outer = match s.boundary {
+            SubstrateBoundary::Fixed => Boundary::Fixed,
+            SubstrateBoundary::NonReflecting => Boundary::NonReflecting,
+        };
+        let boundaries = RzBoundaries::all(outer).with_top(Boundary::Outflow);
+        let setup = RzImpactSetup {
+            particle,
+            particle_material: particle_material.clone(),
+            velocity: p.velocity_m_s,
+            particle_temperature: p.temperature_c + ZERO_CELSIUS_K,
+            grid,
+            substrate_material: substrate_material.clone(),
+            substrate_temperature: s.temperature_c + ZERO_CELSIUS_K,
+            gap: 0.25 * h,
+            cfl: case.solver.cfl,
+            lagrange: case.solver.lagrange(),
+            euler: case.substrate_settings(),
+            boundaries,
+            coupling: case.contact.settings(),
+        };
+        let mut model = RzImpactModel::new(setup).map_err(setup_error)?;
+        let (dt, _) = model.planned_step().map_err(setup_error)?;
+        if case.end_time_ns * 1e-9 < dt {
+            return Err(CaseError::OutOfRange {
+                field: "end_time_ns".into(),
+                value: case.end_time_ns.to_string(),
+                allowed: format!("at least one time step of this model, {:.4} ns", dt * 1e9),
+            }
+            .into());
+        }
+        Ok(RzImpactRun {
+            case: case.clone(),
+            model,
+            particle_material,
+            substrate_material,
+            cell_size: h,
+        })
+    }
+
+    /// Size, first step and memory of the model.
+    pub fn info(&mut self) -> Result<RzImpactInfo, DriverError> {
+        let (dt, _) = self.model.planned_step().map_err(setup_error)?;
+        let m = &self.model;
+        let g = m.substrate.grid();
+        let cells = g.cell_count();
+        // About 60 doubles per cell and 40 per node of the substrate's state and scratch,
+        // 110 per element and 30 per node of the particle's.
+        let bytes = (cells * 60 + g.node_count() * 40) * 8
+            + (m.solid.element_count() * 110 + m.solid.node_count() * 30) * 8;
+        Ok(RzImpactInfo {
+            grid: g.cells(),
+            cells,
+            elements: m.solid.element_count(),
+            nodes: m.solid.node_count(),
+            coupling_points: m.coupling().point_count(),
+            cell_size_um: self.cell_size * 1e6,
+            time_step_ns: dt * 1e9,
+            estimated_steps: (self.case.end_time_ns * 1e-9 / dt).ceil() as u64,
+            memory_mb: bytes as f64 / 1e6,
+        })
+    }
+
+    fn row(&self, e: &ModelEnergies, dt: f64, tmax: f64, leakage: f64, melted: f64) -> ImpactRow {
+        let m = &self.model;
+        let c = m.last_coupling();
+        ImpactRow {
+            time_ns: m.time() * 1e9,
+            cycle: m.cycle(),
+            dt_ns: dt * 1e9,
+            crater_depth_um: m.crater_depth() * 1e6,
+            penetration_um: m.particle_penetration() * 1e6,
+            particle_velocity_z_m_s: m.particle_velocity(),
+            contact_points: c.active_points,
+            normal_force_n: c.normal_force,
+            leakage_fraction: leakage,
+            max_substrate_temperature_c: tmax - ZERO_CELSIUS_K,
+            melted_volume_um3: melted * 1e18,
+            particle_kinetic_j: e.particle_kinetic_j,
+            particle_internal_j: e.particle_internal_j,
+            substrate_kinetic_j: e.substrate_kinetic_j,
+            substrate_internal_j: e.substrate_internal_j,
+            contact_j: e.contact_j,
+            boundary_work_j: e.boundary_work_j,
+            particle_plastic_j: e.particle_plastic_j,
+            particle_hourglass_j: e.particle_hourglass_j,
+            particle_bulk_viscosity_j: e.particle_bulk_viscosity_j,
+            substrate_plastic_j: e.substrate_plastic_j,
+            substrate_hourglass_j: e.substrate_hourglass_j,
+            substrate_remap_loss_j: e.substrate_remap_loss_j,
+            outflow_j: e.outflow_j,
+            friction_j: e.friction_j,
+            heat_j: e.heat_j,
+            initial_j: e.initial_j,
+            energy_error: e.error,
+        }
+    }
+
+    /// The summary of the run as it stands, from the loop's accumulators.
+    fn summary(
+        &self,
+        st: &RzLoopState,
+        status: RunStatus,
+        failure: Option<String>,
+    ) -> RzImpactSummary {
+        let m = &self.model;
+        let energies = m.energies();
+        let v = m.particle_velocity();
+        let contact = m.last_coupling().active_points;
+        let cells = m.substrate.grid().cell_count();
+        let elements = m.solid.element_count();
+        let (cycles, particle_cycles, wall_s) = (m.cycle(), m.solid.cycle(), st.wall_s);
+        let per_s = |n: usize, cycles: u64| {
+            if wall_s > 0.0 {
+                n as f64 * cycles as f64 / wall_s
+            } else {
+                0.0
+            }
+        };
+        let max = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b));
+        let melt = m.melt();
+        let impact = ImpactSummary {
+            version: env!("CARGO_PKG_VERSION").into(),
+            case: self.case.name.clone(),
+            status,
+            failure,
+            particle_material: self.particle_material.name.clone(),
+            substrate_material: self.substrate_material.name.clone(),
+            diameter_um: self.case.particle.diameter_um,
+            velocity_m_s: self.case.particle.velocity_m_s,
+            particle_temperature_c: self.case.particle.temperature_c,
+            substrate_temperature_c: self.case.substrate.temperature_c,
+            cells_per_diameter: self.case.mesh.cells_per_diameter,
+            crater_depth_um: m.crater_depth() * 1e6,
+            max_penetration_um: st.tally.max_penetration * 1e6,
+            time_of_max_penetration_ns: st.tally.time_of_max_penetration * 1e9,
+            rebound_velocity_m_s: v,
+            outcome: Outcome::classify(contact, v, self.case.particle.velocity_m_s),
+            embedded_fraction: m.embedded_fraction(),
+            contact_points_at_end: contact,
+            thermal_mode: self.case.thermal.mode,
+            substrate_melting_temperature_c: self.substrate_material.melting_temperature()
+                - ZERO_CELSIUS_K,
+            max_substrate_temperature_c: st
+                .tally
+                .max_substrate_temperature
+                .max(melt.max_temperature)
+                - ZERO_CELSIUS_K,
+            melted_volume_um3: melt.max_melted_volume * 1e18,
+            melt_depth_um: melt.max_melt_depth * 1e6,
+            time_above_tm_ns: melt.time_above_tm() * 1e9,
+            time_above_tg_ns: melt.time_above_tg().map(|t| t * 1e9),
+            // Adiabatic: no heat crosses the contact or the boundaries.
+            heat: HeatAccount::default(),
+            cooling: None,
+            max_particle_temperature_c: st.tally.max_particle_temperature - ZERO_CELSIUS_K,
+            max_substrate_plastic_strain: max(&m.substrate_plastic_strain()),
+            max_particle_plastic_strain: max(m.solid.element_eqps()),
+            max_leakage_fraction: st.tally.max_leakage,
+            energies,
+            energy_error: energies.error,
+            max_energy_error: st.tally.max_error.max(energies.error),
+            end_time_ns: m.time() * 1e9,
+            cells,
+            elements,
+            cycles,
+            particle_cycles,
+            wall_s,
+            element_cycles_per_s: per_s(elements, particle_cycles),
+            cell_cycles_per_s: per_s(cells, cycles),
+            threads: rayon::current_num_threads(),
+        };
+        RzImpactSummary {
+            model: "axisymmetric",
+            impact,
+        }
+    }
+
+    /// Write the ParaView frames of the present state stamped `time` (s), with the 3D
+    /// frames' fields: the particle's quads and the substrate's r–z grid as quads (points
+    /// `[r, z, 0]`, vectors `[v_r, v_z, 0]`), each added to its `.pvd` series.
+    fn write_frame(
+        &self,
+        dir: &Path,
+        time: f64,
+        frames: &mut [Vec<PvdEntry>; 2],
+    ) -> Result<(), DriverError> {
+        let m = &self.model;
+        let [particle, substrate] = frames;
+        let plane =
+            |v: &[[f64; 2]]| -> Vec<[f64; 3]> { v.iter().map(|v| [v[0], v[1], 0.0]).collect() };
+        let celsius = |t: &[f64]| -> Vec<f64> { t.iter().map(|t| t - ZERO_CELSIUS_K).collect() };
+        let displacement: Vec<[f64; 3]> = m
+            .solid
+            .positions()
+            .iter()
+            .zip(m.solid.reference_positions())
+            .map(|(x, x0)| [x[0] - x0[0], x[1] - x0[1], 0.0])
+            .collect();
+        let mut von_mises = vec![0.0; m.solid.element_count()];
+        m.solid.von_mises_into(&mut von_mises);
+        let file = format!("particle_{:05}.vtu", particle.len());
+        write_vtu_quads(
+            &dir.join(&file),
+            m.solid.positions(),
+            m.connectivity(),
+            &[
+                NamedField {
+                    name: "displacement_m",
+                    field: Field::Vector(&displacement),
+                },
+                NamedField {
+                    name: "velocity_m_s",
+                    field: Field::Vector(&plane(m.solid.velocities())),
+                },
+            ],
+            &[
+                NamedField {
+                    name: "equivalent_plastic_strain",
+                    field: Field::Scalar(m.solid.element_eqps()),
+                },
+                NamedField {
+                    name: "temperature_c",
+                    field: Field::Scalar(&celsius(m.solid.element_temperatures())),
+                },
+                NamedField {
+                    name: "von_mises_pa",
+                    field: Field::Scalar(&von_mises),
+                },
+                NamedField {
+                    name: "pressure_pa",
+                    field: Field::Scalar(&m.solid.pressures()),
+                },
+            ],
+        )?;
+        push(dir, "particle", time, file, particle)?;
+
+        let g = m.substrate.grid();
+        let nr = g.cells()[0];
+        let points: Vec<[f64; 2]> = (0..g.node_count())
+            .map(|n| m.substrate.node_position(n))
+            .collect();
+        let quads: Vec<[usize; 4]> = (0..g.cell_count())
+            .map(|c| {
+                let (i, k) = (c % nr, c / nr);
+                [
+                    g.node_index(i, k),
+                    g.node_index(i + 1, k),
+                    g.node_index(i + 1, k + 1),
+                    g.node_index(i, k + 1),
+                ]
+            })
+            .collect();
+        let phi = m.substrate.material_fraction();
+        // Temperature of the material, NaN in void (as the 3D grid frames).
+        let fields = &m.substrate.cells().materials[0];
+        let temperature: Vec<f64> = fields
+            .temperature
+            .iter()
+            .zip(&fields.volume_fraction)
+            .map(|(&t, &f)| {
+                if f > 0.0 {
+                    t - ZERO_CELSIUS_K
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        let file = format!("substrate_{:05}.vtu", substrate.len());
+        write_vtu_quads(
+            &dir.join(&file),
+            &points,
+            &quads,
+            &[NamedField {
+                name: "velocity_m_s",
+                field: Field::Vector(&plane(m.substrate.velocities())),
+            }],
+            &[
+                NamedField {
+                    name: "volume_fraction",
+                    field: Field::Scalar(&phi),
+                },
+                NamedField {
+                    name: "equivalent_plastic_strain",
+                    field: Field::Scalar(&m.substrate_plastic_strain()),
+                },
+                NamedField {
+                    name: "temperature_c",
+                    field: Field::Scalar(&temperature),
+                },
+            ],
+        )?;
+        push(dir, "substrate", time, file, substrate)
+    }
+}
+
+/// Add `file` at `time` (s) to the series `stem` and rewrite its `.pvd`.
+fn push(
+    dir: &Path,
+    stem: &str,
+    time: f64,
+    file: String,
+    series: &mut Vec<PvdEntry>,
+) -> Result<(), DriverError> {
+    series.push(PvdEntry {
+        time,
+        part: 0,
+        file,
+    });
+    write_pvd(&dir.join(format!("{stem}.pvd")), series)?;
+    Ok(())
+}
+
+/// A set-up failure of the r–z model as a driver error.
+fn setup_error(e: RzImpactError) -> DriverError {
+    DriverError::RzModel(Box::new(e))
+}
+
+/// The r–z run as a [`Simulation`] of the time loop.
+struct RzImpactLoop {
+    run: RzImpactRun,
+}
+
+impl RzImpactLoop {
+    fn step_error(&self, source: RzImpactError) -> DriverError {
+        DriverError::RzStep {
+            cycle: self.run.model.cycle(),
+            time_ns: self.run.model.time() * 1e9,
+            source: Box::new(source),
+        }
+    }
+}
+
+impl Simulation for RzImpactLoop {
+    type Row = ImpactRow;
+    type Tally = ImpactTally;
+    type Frames = [Vec<PvdEntry>; 2];
+    type Summary = RzImpactSummary;
+
+    fn time(&self) -> f64 {
+        self.run.model.time()
+    }
+
+    fn cycle(&self) -> u64 {
+        self.run.model.cycle()
+    }
+
+    fn schedule(&self) -> Schedule {
+        Schedule::of(&self.run.case)
+    }
+
+    fn start_tally(&self) -> ImpactTally {
+        ImpactTally {
+            max_error: 0.0,
+            max_penetration: f64::NEG_INFINITY,
+            time_of_max_penetration: 0.0,
+            max_substrate_temperature: self.run.model.max_substrate_temperature(),
+            max_particle_temperature: f64::NEG_INFINITY,
+            max_leakage: 0.0,
+            dt: 0.0,
+            first_dt: 0.0,
+            particle_dt: 0.0,
+            first_particle_dt: 0.0,
+        }
+    }
+
+    /// The deepest penetration, every step.
+    fn begin_step(&mut self, end: f64, tally: &mut ImpactTally) -> Result<bool, DriverError> {
+        let m = &self.run.model;
+        let t = m.time();
+        let pen = m.particle_penetration();
+        if pen > tally.max_penetration {
+            tally.max_penetration = pen;
+            tally.time_of_max_penetration = t;
+        }
+        Ok(at_end(t, end))
+    }
+
+    /// The row, and the extremes kept at the output times.
+    fn record(&mut self, tally: &mut ImpactTally) -> Result<ImpactRow, DriverError> {
+        let m = &mut self.run.model;
+        tally.max_substrate_temperature = tally
+            .max_substrate_temperature
+            .max(m.max_substrate_temperature());
+        tally.max_particle_temperature = m
+            .solid
+            .element_temperatures()
+            .iter()
+            .fold(tally.max_particle_temperature, |a, &b| a.max(b));
+        let e = m.energies();
+        tally.max_error = tally.max_error.max(e.error);
+        let leakage = m.leakage_fraction();
+        tally.max_leakage = tally.max_leakage.max(leakage);
+        let melted = m.melted_volume_now();
+        let depth = m.melt_depth_now();
+        let (melted, _) = match melted.and_then(|v| depth.map(|d| (v, d))) {
+            Ok(v) => v,
+            Err(source) => return Err(self.step_error(source)),
+        };
+        let tmax = tally.max_substrate_temperature;
+        Ok(self.run.row(&e, tally.dt, tmax, leakage, melted))
+    }
+
+    fn check_output(&self, row: &ImpactRow) -> Result<(), Guard> {
+        finite_guard(&self.run.model)?;
+        let (error, limit) = (row.energy_error, self.run.case.solver.max_energy_error);
+        if !error.is_finite() {
+            return Err(Guard::NonFinite {
+                what: "the energy balance",
+                place: "the model".into(),
+            });
+        }
+        if error > limit {
+            return Err(Guard::EnergyBalance { error, limit });
+        }
+        Ok(())
+    }
+
+    fn write_frames(
+        &self,
+        dir: &Path,
+        time: f64,
+        frames: &mut [Vec<PvdEntry>; 2],
+    ) -> Result<(), DriverError> {
+        self.run.write_frame(dir, time, frames)
+    }
+
+    fn history_csv(rows: &[ImpactRow]) -> Result<String, DriverError> {
+        impact_history_csv(rows)
+    }
+
+    /// One coupled step, of the model's own stable length.
+    fn advance(&mut self, _end: f64, tally: &mut ImpactTally) -> Result<f64, DriverError> {
+        let step = match self.run.model.step() {
+            Ok(step) => step,
+            Err(source) => return Err(self.step_error(source)),
+        };
+        tally.dt = step.dt;
+        tally.particle_dt = step.dt;
+        if tally.first_dt == 0.0 {
+            tally.first_dt = step.dt;
+            tally.first_particle_dt = step.dt;
+        }
+        Ok(step.dt)
+    }
+
+    /// Finite state, and the step not collapsed below `solver.min_dt_fraction` of its first.
+    fn check_step(&self, tally: &ImpactTally) -> Result<(), Guard> {
+        let m = &self.run.model;
+        finite_guard(m)?;
+        let fraction = self.run.case.solver.min_dt_fraction;
+        if tally.dt < fraction * tally.first_dt {
+            let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
+                (0, f64::INFINITY),
+                |a, (i, &d)| if d < a.1 { (i, d) } else { a },
+            );
+            let sub = m.substrate.last_stable_step();
+            let place = if self.run.case.solver.cfl * dt_e <= sub.dt {
+                format!("particle element {e}")
+            } else {
+                let nr = m.substrate.grid().cells()[0];
+                let c = sub.cell;
+                format!("substrate cell {c} (i, k = {}, {})", c % nr, c / nr)
+            };
+            return Err(Guard::TimeStepCollapse {
+                dt: tally.dt,
+                first: tally.first_dt,
+                fraction,
+                place,
+            });
+        }
+        Ok(())
+    }
+
+    fn unfinished_summary(
+        &mut self,
+        record: &RzLoopState,
+        status: RunStatus,
+        failure: Option<String>,
+    ) -> Result<Option<RzImpactSummary>, DriverError> {
+        Ok(Some(self.run.summary(record, status, failure)))
+    }
+
+    fn finish(
+        &mut self,
+        record: &mut RecordOf<Self>,
+        _out: Option<&Path>,
+    ) -> Result<RzImpactSummary, DriverError> {
+        Ok(self.run.summary(record, RunStatus::Completed, None))
+    }
+}
+
+/// Finite particle positions and velocities and substrate node velocities; the error names
+/// the first node that is not.
+fn finite_guard(m: &RzImpactModel) -> Result<(), Guard> {
+    let finite = |v: &[f64; 2]| v.iter().all(|c| c.is_finite());
+    for (what, values) in [
+        ("position", m.solid.positions()),
+        ("velocity", m.solid.velocities()),
+    ] {
+        if let Some(n) = values.iter().position(|v| !finite(v)) {
+            return Err(Guard::NonFinite {
+                what,
+                place: format!("particle node {n}"),
+            });
+        }
+    }
+    if let Some(n) = m.substrate.velocities().iter().position(|v| !finite(v)) {
+        return Err(Guard::NonFinite {
+            what: "velocity",
+            place: format!("substrate node {n}"),
+        });
+    }
+    Ok(())
+}
+
+/// Run an r–z impact to the case's end time, writing `summary.json`, `history.csv` and the
+/// ParaView files into `out` when given. A stop by the caller or a failure writes the
+/// summary marked `stopped` or `failed`; the r–z model takes no checkpoints.
+pub fn run_rz_impact(
+    run: RzImpactRun,
+    out: Option<&Path>,
+    progress: &mut dyn Progress,
+) -> Result<(RzImpactResult, RzImpactRun), DriverError> {
+    let mut sim = RzImpactLoop { run };
+    let (summary, record) = time_loop::run(&mut sim, out, progress, None, None)?;
+    Ok((
+        RzImpactResult {
+            summary,
+            history: record.history,
+        },
+        sim.run,
+    ))
+}
