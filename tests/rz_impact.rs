@@ -25,8 +25,10 @@ const QUARTER: [f64; 4] = [9.9066, 13.7846, 71.10, 107.53];
 /// The default case in r–z (10 cells per diameter, 300 ns) against the 3D quarter model:
 /// the same outcome, and crater, penetration, its time and rebound within bands of about
 /// twice the measured differences (crater −7.4 %, max penetration −3.5 %, its time −2.2 %,
-/// rebound +3.9 %); axial momentum to round-off (measured 1.5e-14 of the particle's), the energy within the 3D
-/// model's band (measured 1.3e-3 at the end, 3.5e-3 at most). About 7 s in debug.
+/// rebound +3.9 %; at 20 cells −1.3 %, −1.0 %, +0.3 %, +2.6 % and at 50 cells +0.1 %,
+/// +0.3 %, +0.1 %, −6.2 % against the README's 3D series); the axial momentum to round-off
+/// (measured 1.5e-14 of the particle's); the energy within the 3D model's band (measured
+/// 1.3e-3 at the end, 3.5e-3 at most). About 7 s in debug.
 #[test]
 fn the_default_case_in_rz_matches_the_quarter_model() {
     let run = RzImpactRun::build(&rz_case(&[])).unwrap();
