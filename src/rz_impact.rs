@@ -1,20 +1,26 @@
 //! The axisymmetric (r–z) impact model: the particle's half-section of ring elements, the
 //! substrate on the r–z grid and the penalty coupling of the particle's outline with it,
-//! stepped in the order of [`crate::impact`] (adiabatic mode, one common step).
+//! stepped in the order of [`crate::impact`] (adiabatic mode).
 //!
 //! # One step, from `t^n` to `t^{n+1}`
 //!
+//! As the 3D model's multi-rate step (`solver.subcycling = auto`; with it off both take the
+//! smaller step):
+//!
 //! 1. The particle advances its stresses to `t^n` and computes its internal forces
 //!    ([`RzSolid::compute_forces`]).
-//! 2. The coupling moves every coupling point of the outline over the particle's last step,
-//!    accumulates the penetrations and computes the forces on the outline nodes and,
-//!    opposite, on the grid nodes ([`RzPenaltyCoupling::compute_in`]).
-//! 3. The common step `Δt = min(dt_substrate, cfl · dt_particle, coupling limits of both
-//!    sides)` is chosen.
-//! 4. The particle takes the forces with the impulse `F ½(Δt^{n−½} + Δt)`, the substrate
-//!    the same impulse over its own velocity interval, so the axial momentum is exchanged
-//!    exactly (Benson, CMAME 99 (1992) 235–394, §4 for the coupling of a Lagrangian surface
-//!    with an Eulerian mesh); the particle advances.
+//! 2. The coupling moves every coupling point of the outline over the particle's last
+//!    (sub)step, accumulates the penetrations and computes the forces on the outline nodes
+//!    and, opposite, on the grid nodes ([`RzPenaltyCoupling::compute_in`]).
+//! 3. The step `Δt = min(dt_substrate, coupling limit of the substrate side)` is chosen
+//!    (and, without subcycling, the particle's `cfl · dt_particle` and coupling limit).
+//! 4. The particle takes `n = ⌈Δt / h_max⌉` equal substeps over what is left of `Δt`; at
+//!    each after the first, steps 1 and 2 again with the substrate held at `t^n` at its
+//!    velocities predicted from its last two. The particle takes each force with the
+//!    impulse `F ½(h_{k−1} + h_k)`, the substrate the same impulse shared between its
+//!    updates at `t^n` and `t^{n+1}` in proportion `1 − θ : θ` (`θ = τ_k / Δt`), so the
+//!    axial momentum is exchanged exactly (Benson, CMAME 99 (1992) 235–394, §4 for the
+//!    coupling of a Lagrangian surface with an Eulerian mesh).
 //! 5. The substrate runs its Lagrangian phase (which applies the gathered forces) and its
 //!    remap over `Δt`; the melt watch follows the substrate's cell temperatures.
 //!
@@ -56,6 +62,9 @@ pub struct RzImpactSetup {
     pub gap: f64,
     /// Courant number applied to the particle's stable step (the substrate applies its own).
     pub cfl: f64,
+    /// Whether the particle takes substeps inside the substrate's step (multi-rate, as
+    /// [`crate::impact`]) or both take one common step.
+    pub subcycling: bool,
     /// Particle solver settings.
     pub lagrange: SolverSettings,
     /// Substrate solver settings.
@@ -84,6 +93,19 @@ pub enum RzImpactError {
     /// The particle mesh has no outline to couple.
     #[error("the particle mesh has no outline to couple")]
     NoSurface,
+    /// One substrate step would take more than [`MAX_SUBSTEPS`] particle substeps.
+    #[error(
+        "the particle's step collapsed to {dt:e} s against the substrate's {substrate_dt:e} s \
+         (more than {MAX_SUBSTEPS} substeps) at cycle {cycle}"
+    )]
+    Substeps {
+        /// The particle's step (s).
+        dt: f64,
+        /// The substrate's step (s).
+        substrate_dt: f64,
+        /// Cycle.
+        cycle: u64,
+    },
     /// The chosen step is not positive and finite.
     #[error("the time step collapsed to {dt:e} s at cycle {cycle}")]
     TimeStep {
@@ -94,11 +116,18 @@ pub enum RzImpactError {
     },
 }
 
+/// Most particle substeps one substrate step may take: more means a collapsing element.
+pub const MAX_SUBSTEPS: u32 = 10_000;
+
 /// What one r–z step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RzImpactStep {
-    /// Step taken (s), common to both sides.
+    /// Step taken (s): the substrate's, and the sum of the particle's substeps.
     pub dt: f64,
+    /// The particle's smallest substep (s).
+    pub particle_dt: f64,
+    /// Particle substeps in the step (1 without subcycling).
+    pub substeps: u32,
     /// Coupling summary of the step.
     pub coupling: CouplingStep,
 }
@@ -117,6 +146,13 @@ pub struct RzImpactSnapshot {
     pub melt: MeltState,
     /// Substrate stable step for the next step (s).
     pub substrate_dt: f64,
+    /// The substrate's node velocities of the step before and that step's velocity
+    /// interval (s), the history of the predicted velocities.
+    pub previous_velocities: Vec<[f64; 2]>,
+    /// See `previous_velocities`.
+    pub previous_interval: f64,
+    /// Impulses on their way to the substrate's grid nodes (N s).
+    pub pending: Vec<[f64; 2]>,
     /// Simulated time (s).
     pub time: f64,
     /// Completed steps.
@@ -144,6 +180,13 @@ pub struct RzImpactModel {
     slab: RectilinearGrid,
     melt: MeltWatch,
     cfl: f64,
+    subcycling: bool,
+    previous_velocities: Vec<[f64; 2]>,
+    previous_interval: f64,
+    /// The substrate's predicted node velocities over the present step (scratch).
+    predicted: Vec<[f64; 2]>,
+    /// Impulses of the particle's substeps still to reach the substrate (N s).
+    pending: Vec<[f64; 2]>,
     substrate_dt: f64,
     time: f64,
     cycle: u64,
@@ -216,6 +259,7 @@ impl RzImpactModel {
         let substrate_initial = c0.kinetic_energy + c0.internal_energy;
         let initial_momentum = solid.axial_momentum() + c0.axial_momentum;
         let n = fraction.len();
+        let previous_velocities = substrate.velocities().to_vec();
         Ok(RzImpactModel {
             lagrange_forces: vec![[0.0; 2]; solid.node_count()],
             connectivity: solid.connectivity(),
@@ -229,6 +273,11 @@ impl RzImpactModel {
             slab,
             melt,
             cfl: setup.cfl,
+            subcycling: setup.subcycling,
+            pending: vec![[0.0; 2]; previous_velocities.len()],
+            previous_velocities,
+            previous_interval: 0.0,
+            predicted: Vec::new(),
             substrate_dt,
             time: 0.0,
             cycle: 0,
@@ -242,36 +291,96 @@ impl RzImpactModel {
     /// One coupled step (module documentation); returns the step taken.
     pub fn step(&mut self) -> Result<RzImpactStep, RzImpactError> {
         let estimate = self.solid.compute_forces()?;
-        let coupling = self.couple()?;
-        let dt = self
-            .substrate_limit()
-            .min(coupling.euler_dt)
-            .min(self.cfl * estimate.dt)
-            .min(coupling.lagrange_dt);
+        let mut coupling = self.couple(Window::New, false)?;
+        let mut dt = self.substrate_limit().min(coupling.euler_dt);
+        if !self.subcycling {
+            dt = dt.min(self.cfl * estimate.dt).min(coupling.lagrange_dt);
+        }
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(RzImpactError::TimeStep {
                 dt,
                 cycle: self.cycle,
             });
         }
-        // The particle's impulse over its velocity interval, the substrate's the same over
-        // its own: the axial momentum is exchanged exactly.
         let interval = self.substrate.velocity_interval(dt);
-        let impulse = 0.5 * (self.solid.last_dt() + dt);
-        self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 2]);
-        self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
-        self.coupling
-            .scatter_euler(self.substrate.external_forces_mut(), impulse / interval)?;
-        for (fe, fc) in self
-            .solid
+        // The impulses the substeps of the step before left for this update.
+        for (f, p) in self
+            .substrate
             .external_forces_mut()
             .iter_mut()
-            .zip(&self.lagrange_forces)
+            .zip(&mut self.pending)
         {
-            fe[0] += fc[0];
-            fe[1] += fc[1];
+            if *p != [0.0; 2] {
+                f[0] += p[0] / interval;
+                f[1] += p[1] / interval;
+                *p = [0.0; 2];
+            }
         }
-        self.solid.advance(dt)?;
+        let mut particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
+        let (mut elapsed, mut substeps, mut smallest, mut heat) = (0.0, 0u32, dt, 0.0);
+        loop {
+            let remaining = dt - elapsed;
+            let parts = (remaining / particle_dt).ceil();
+            if parts > MAX_SUBSTEPS as f64 {
+                return Err(RzImpactError::Substeps {
+                    dt: particle_dt,
+                    substrate_dt: dt,
+                    cycle: self.cycle,
+                });
+            }
+            let last = parts <= 1.0;
+            let h = if last { remaining } else { remaining / parts };
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(RzImpactError::TimeStep {
+                    dt: h,
+                    cycle: self.cycle,
+                });
+            }
+            // Each substep's impulse reaches the substrate shared between its updates at
+            // `t^n` and `t^{n+1}` in proportion to where in the step it acts (`θ`), as in
+            // the 3D model: centred in time, the axial momentum exchanged exactly.
+            let impulse = 0.5 * (self.solid.last_dt() + h);
+            let theta = elapsed / dt;
+            self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 2]);
+            self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
+            self.coupling.scatter_euler(
+                self.substrate.external_forces_mut(),
+                (1.0 - theta) * impulse / interval,
+            )?;
+            if theta > 0.0 {
+                self.coupling
+                    .scatter_euler(&mut self.pending, theta * impulse)?;
+            }
+            for (fe, fc) in self
+                .solid
+                .external_forces_mut()
+                .iter_mut()
+                .zip(&self.lagrange_forces)
+            {
+                fe[0] += fc[0];
+                fe[1] += fc[1];
+            }
+            self.solid.advance(h)?;
+            heat += coupling.friction_heat;
+            substeps += 1;
+            smallest = smallest.min(h);
+            if last {
+                break;
+            }
+            elapsed += h;
+            if substeps == 1 {
+                self.predict_velocities(interval);
+            }
+            let estimate = self.solid.compute_forces()?;
+            coupling = self.couple(Window::Continue, true)?;
+            particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
+        }
+        coupling.friction_heat = heat;
+        if self.subcycling {
+            self.previous_velocities
+                .copy_from_slice(self.substrate.velocities());
+            self.previous_interval = interval;
+        }
         self.substrate_dt = self.substrate.step(dt)?.dt;
         self.refresh_fields();
         self.melt.step(
@@ -283,7 +392,36 @@ impl RzImpactModel {
         self.time += dt;
         self.cycle += 1;
         self.last = coupling;
-        Ok(RzImpactStep { dt, coupling })
+        Ok(RzImpactStep {
+            dt,
+            particle_dt: smallest,
+            substeps,
+            coupling,
+        })
+    }
+
+    /// The substrate's velocities over the step of velocity interval `interval` predicted
+    /// from its last two, `v^{n+½} ≈ v^{n−½} + (v^{n−½} − v^{n−3/2}) · interval / previous
+    /// interval`, as [`crate::impact::ImpactModel`]'s: the substrate's motion the coupling
+    /// takes in the particle's substeps after the first.
+    fn predict_velocities(&mut self, interval: f64) {
+        let now = self.substrate.velocities();
+        self.predicted.resize(now.len(), [0.0; 2]);
+        if self.previous_interval > 0.0 {
+            let r = interval / self.previous_interval;
+            for ((p, v), w) in self
+                .predicted
+                .iter_mut()
+                .zip(now)
+                .zip(&self.previous_velocities)
+            {
+                for d in 0..2 {
+                    p[d] = r.mul_add(v[d] - w[d], v[d]);
+                }
+            }
+        } else {
+            self.predicted.copy_from_slice(now);
+        }
     }
 
     /// `Σ φ_m` and `Σ φ_m K_m` of every cell from the substrate now.
@@ -295,8 +433,10 @@ impl RzImpactModel {
 
     /// The coupling over the particle's last step, with the substrate as it stands; its
     /// forces wait in the coupling for the scatter.
-    fn couple(&mut self) -> Result<CouplingStep, RzImpactError> {
-        self.refresh_fields();
+    fn couple(&mut self, window: Window, predicted: bool) -> Result<CouplingStep, RzImpactError> {
+        if !predicted {
+            self.refresh_fields();
+        }
         let lag = RzLagrangeSide {
             positions: self.solid.positions(),
             velocities: self.solid.velocities(),
@@ -306,7 +446,11 @@ impl RzImpactModel {
         let shear = |c: usize| shear_strength(&self.substrate, c);
         let eul = RzEulerSide {
             grid: self.substrate.grid(),
-            velocities: self.substrate.velocities(),
+            velocities: if predicted {
+                &self.predicted
+            } else {
+                self.substrate.velocities()
+            },
             masses: self.substrate.node_masses(),
             inertia: self.substrate.node_masses(),
             material_fraction: &self.fraction,
@@ -315,7 +459,7 @@ impl RzImpactModel {
         };
         Ok(self
             .coupling
-            .compute_in(&lag, &eul, self.solid.last_dt(), Window::New)?)
+            .compute_in(&lag, &eul, self.solid.last_dt(), window)?)
     }
 
     /// The substrate's step limit (s): its own stable step and the coupling's on the
@@ -324,12 +468,16 @@ impl RzImpactModel {
         self.substrate_dt.min(self.last.euler_dt)
     }
 
-    /// The step the next [`RzImpactModel::step`] would take from the present state (s),
-    /// and the particle's `cfl ·` stable step in it.
+    /// The step the next [`RzImpactModel::step`] would take from the present state and the
+    /// particle's (sub)step in it (s).
     pub fn planned_step(&mut self) -> Result<(f64, f64), RzImpactError> {
         let estimate = self.solid.compute_forces()?;
         let particle = (self.cfl * estimate.dt).min(self.last.lagrange_dt);
-        Ok((self.substrate_limit().min(particle), particle))
+        let mut substrate = self.substrate_limit();
+        if !self.subcycling {
+            substrate = substrate.min(particle);
+        }
+        Ok((substrate, particle.min(substrate)))
     }
 
     /// The energy account of the whole body of revolution now (sums in a fixed order), as
@@ -377,12 +525,14 @@ impl RzImpactModel {
         e
     }
 
-    /// Axial momentum of particle and substrate now, and what the initial momentum with
+    /// Axial momentum of particle and substrate now (with the impulses of the last step's
+    /// substeps still on their way to the substrate), and what the initial momentum with
     /// the boundaries' impulses, the outflow and the cut-off predicts (kg m/s): equal to
     /// round-off, the coupling's forces being equal and opposite.
     pub fn axial_momentum(&self) -> (f64, f64) {
         let c = self.substrate.conservation();
-        let now = self.solid.axial_momentum() + c.axial_momentum;
+        let in_flight: f64 = self.pending.iter().map(|p| p[1]).sum();
+        let now = self.solid.axial_momentum() + c.axial_momentum + in_flight;
         let expected =
             self.initial_momentum + c.boundary_impulse - c.outflow_momentum - c.cutoff_momentum;
         (now, expected)
@@ -487,6 +637,9 @@ impl RzImpactModel {
             coupling: self.coupling.state(),
             melt: self.melt.state(),
             substrate_dt: self.substrate_dt,
+            previous_velocities: self.previous_velocities.clone(),
+            previous_interval: self.previous_interval,
+            pending: self.pending.clone(),
             time: self.time,
             cycle: self.cycle,
             last: self.last,
@@ -500,6 +653,9 @@ impl RzImpactModel {
         self.coupling.restore(s.coupling)?;
         self.melt.restore(s.melt)?;
         self.substrate_dt = s.substrate_dt;
+        self.previous_velocities = s.previous_velocities;
+        self.previous_interval = s.previous_interval;
+        self.pending = s.pending;
         self.time = s.time;
         self.cycle = s.cycle;
         self.last = s.last;

@@ -39,8 +39,12 @@ pub struct RzImpactInfo {
     pub coupling_points: usize,
     /// Refined cell size (µm).
     pub cell_size_um: f64,
-    /// First time step, common to both sides (ns).
+    /// First time step of the coupled model, the substrate's (ns).
     pub time_step_ns: f64,
+    /// First step of the particle (ns): its substep when subcycling.
+    pub particle_step_ns: f64,
+    /// Particle substeps in the first step (1 without subcycling).
+    pub substeps: u64,
     /// Steps to the end time at that step (–).
     pub estimated_steps: u64,
     /// Approximate memory of the solvers (MB).
@@ -158,6 +162,7 @@ impl RzImpactRun {
             substrate_temperature: s.temperature_c + ZERO_CELSIUS_K,
             gap: 0.25 * h,
             cfl: case.solver.cfl,
+            subcycling: case.solver.subcycling == crate::case::Subcycling::Auto,
             lagrange: case.solver.lagrange(),
             euler: case.substrate_settings(),
             boundaries,
@@ -184,7 +189,7 @@ impl RzImpactRun {
 
     /// Size, first step and memory of the model.
     pub fn info(&mut self) -> Result<RzImpactInfo, DriverError> {
-        let (dt, _) = self.model.planned_step().map_err(setup_error)?;
+        let (dt, particle_dt) = self.model.planned_step().map_err(setup_error)?;
         let m = &self.model;
         let g = m.substrate.grid();
         let cells = g.cell_count();
@@ -200,6 +205,8 @@ impl RzImpactRun {
             coupling_points: m.coupling().point_count(),
             cell_size_um: self.cell_size * 1e6,
             time_step_ns: dt * 1e9,
+            particle_step_ns: particle_dt * 1e9,
+            substeps: (dt / particle_dt).ceil().max(1.0) as u64,
             estimated_steps: (self.case.end_time_ns * 1e-9 / dt).ceil() as u64,
             memory_mb: bytes as f64 / 1e6,
         })
@@ -580,10 +587,10 @@ impl Simulation for RzImpactLoop {
             Err(source) => return Err(self.step_error(source)),
         };
         tally.dt = step.dt;
-        tally.particle_dt = step.dt;
+        tally.particle_dt = step.particle_dt;
         if tally.first_dt == 0.0 {
             tally.first_dt = step.dt;
-            tally.first_particle_dt = step.dt;
+            tally.first_particle_dt = step.particle_dt;
         }
         Ok(step.dt)
     }
@@ -593,22 +600,28 @@ impl Simulation for RzImpactLoop {
         let m = &self.run.model;
         finite_guard(m)?;
         let fraction = self.run.case.solver.min_dt_fraction;
-        if tally.dt < fraction * tally.first_dt {
+        let particle = tally.particle_dt < fraction * tally.first_particle_dt;
+        if particle || tally.dt < fraction * tally.first_dt {
             let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
                 (0, f64::INFINITY),
                 |a, (i, &d)| if d < a.1 { (i, d) } else { a },
             );
             let sub = m.substrate.last_stable_step();
-            let place = if self.run.case.solver.cfl * dt_e <= sub.dt {
+            let place = if particle || self.run.case.solver.cfl * dt_e <= sub.dt {
                 format!("particle element {e}")
             } else {
                 let nr = m.substrate.grid().cells()[0];
                 let c = sub.cell;
                 format!("substrate cell {c} (i, k = {}, {})", c % nr, c / nr)
             };
+            let (dt, first) = if particle {
+                (tally.particle_dt, tally.first_particle_dt)
+            } else {
+                (tally.dt, tally.first_dt)
+            };
             return Err(Guard::TimeStepCollapse {
-                dt: tally.dt,
-                first: tally.first_dt,
+                dt,
+                first,
                 fraction,
                 place,
             });

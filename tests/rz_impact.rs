@@ -22,13 +22,13 @@ fn rz_case(kv: &[&str]) -> Case {
 /// crater, deepest penetration (µm), its time (ns), rebound (m/s).
 const QUARTER: [f64; 4] = [9.9066, 13.7846, 71.10, 107.53];
 
-/// The default case in r–z (10 cells per diameter, 300 ns) against the 3D quarter model:
-/// the same outcome, and crater, penetration, its time and rebound within bands of about
-/// twice the measured differences (crater −7.4 %, max penetration −3.5 %, its time −2.2 %,
-/// rebound +3.9 %; at 20 cells −1.3 %, −1.0 %, +0.3 %, +2.6 % and at 50 cells +0.1 %,
-/// +0.3 %, +0.1 %, −6.2 % against the README's 3D series); the axial momentum to round-off
-/// (measured 1.5e-14 of the particle's); the energy within the 3D model's band (measured
-/// 1.3e-3 at the end, 3.5e-3 at most). About 7 s in debug.
+/// The default case in r–z (10 cells per diameter, 300 ns, the particle subcycled) against
+/// the 3D quarter model: the same outcome, and crater, penetration, its time and rebound
+/// within bands of about twice the measured differences (crater −6.5 %, max penetration
+/// −3.7 %, its time −2.3 %, rebound +4.0 %; at 20 cells −0.9 %, −1.1 %, +0.2 %, +2.5 % and
+/// at 50 cells +0.5 %, +0.4 %, +0.1 %, −6.8 % against the README's 3D series); the axial
+/// momentum to round-off (measured 2e-14 of the particle's); the energy within the 3D
+/// model's band (measured 9e-4 at most). About 3 s in debug.
 #[test]
 fn the_default_case_in_rz_matches_the_quarter_model() {
     let run = RzImpactRun::build(&rz_case(&[])).unwrap();
@@ -65,7 +65,7 @@ fn the_default_case_in_rz_matches_the_quarter_model() {
     assert_eq!(result.summary.model, "axisymmetric");
     assert_eq!(s.outcome, Outcome::Rebounded);
     for (what, r, band) in [
-        ("crater", rel[0], 0.15),
+        ("crater", rel[0], 0.13),
         ("max penetration", rel[1], 0.07),
         ("its time", rel[2], 0.05),
         ("rebound", rel[3], 0.08),
@@ -73,7 +73,7 @@ fn the_default_case_in_rz_matches_the_quarter_model() {
         assert!(r.abs() < band, "{what}: {:+.2} %", 100.0 * r);
     }
     assert!(s.energy_error < 0.02, "energy error {}", s.energy_error);
-    assert!(s.max_energy_error < 0.02, "{}", s.max_energy_error);
+    assert!(s.max_energy_error < 0.005, "{}", s.max_energy_error);
     let (now, expected) = run.model.axial_momentum();
     println!("axial momentum: initial {p0:e}, now {now:e}, expected {expected:e}");
     assert!(
@@ -83,6 +83,58 @@ fn the_default_case_in_rz_matches_the_quarter_model() {
     assert!(s.embedded_fraction >= 0.0 && s.embedded_fraction < 0.5);
     assert!(s.max_leakage_fraction < 0.1, "{}", s.max_leakage_fraction);
     assert!(result.history.len() > 10);
+}
+
+/// The particle subcycled inside the substrate's step (5 substeps) gives the impact of one
+/// common step: measured at 10 cells per diameter crater +0.9 %, max penetration −0.2 %,
+/// rebound +0.1 %, the energy error 9.1e-4 against 3.5e-3 (as the 3D model's multi-rate
+/// step). About 7 s in debug.
+#[test]
+fn the_subcycled_particle_gives_the_rz_impact_of_one_common_step() {
+    let solve = |subcycling: &str| {
+        let c = rz_case(&[&format!("solver.subcycling={subcycling}")]);
+        let run = RzImpactRun::build(&c).unwrap();
+        let p0 = run.model.axial_momentum().0;
+        let (result, run) = run_rz_impact(run, None, &mut Silent).unwrap();
+        let (now, expected) = run.model.axial_momentum();
+        assert!(
+            (now - expected).abs() < 1e-12 * p0.abs(),
+            "{now:e} {expected:e}"
+        );
+        result.summary.impact
+    };
+    let (a, o) = (solve("auto"), solve("off"));
+    println!(
+        "auto: crater {} pen {} rebound {} error {} steps {} / {}",
+        a.crater_depth_um,
+        a.max_penetration_um,
+        a.rebound_velocity_m_s,
+        a.max_energy_error,
+        a.cycles,
+        a.particle_cycles
+    );
+    println!(
+        "off:  crater {} pen {} rebound {} error {} steps {} / {}",
+        o.crater_depth_um,
+        o.max_penetration_um,
+        o.rebound_velocity_m_s,
+        o.max_energy_error,
+        o.cycles,
+        o.particle_cycles
+    );
+    assert_eq!(o.cycles, o.particle_cycles);
+    assert!(
+        a.particle_cycles > 3 * a.cycles,
+        "{} {}",
+        a.particle_cycles,
+        a.cycles
+    );
+    let close = |x: f64, y: f64, band: f64| ((x - y) / y).abs() < band;
+    assert!(close(a.crater_depth_um, o.crater_depth_um, 0.03));
+    assert!(close(a.max_penetration_um, o.max_penetration_um, 0.01));
+    assert!(close(a.rebound_velocity_m_s, o.rebound_velocity_m_s, 0.01));
+    assert_eq!(a.outcome, o.outcome);
+    assert!(a.max_energy_error < 0.003, "{}", a.max_energy_error);
 }
 
 /// The r–z run writes the 3D impact's outputs: `summary.json` with the same keys plus

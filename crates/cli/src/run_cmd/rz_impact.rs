@@ -64,10 +64,16 @@ pub fn check(case: &Case) -> Result<()> {
         i.elements, i.nodes
     );
     println!("  coupling points {}", i.coupling_points);
-    println!(
-        "  time step       {:.4} ns, one for both (cfl {})",
-        i.time_step_ns, case.solver.cfl
-    );
+    match case.solver.subcycling {
+        coldspray::case::Subcycling::Auto => println!(
+            "  time step       {:.4} ns substrate, {:.4} ns particle × {} substeps (cfl {}, subcycling auto)",
+            i.time_step_ns, i.particle_step_ns, i.substeps, case.solver.cfl
+        ),
+        coldspray::case::Subcycling::Off => println!(
+            "  time step       {:.4} ns, one for both (cfl {}, subcycling off)",
+            i.time_step_ns, case.solver.cfl
+        ),
+    }
     println!("  steps to end    about {}", i.estimated_steps);
     println!("  memory          {:.1} MB", i.memory_mb);
     Ok(())
