@@ -8,6 +8,7 @@ use anyhow::{Context, Result, bail};
 use coldspray::case::{Case, Target};
 use coldspray::impact_run::{ImpactRun, run_impact};
 use coldspray::output::write_atomic;
+use coldspray::rz_impact_run::{RzImpactRun, run_rz_impact};
 use serde_json::Value;
 use tracing::Span;
 
@@ -59,19 +60,23 @@ fn run_fresh(case: &Case, folder: &Path, threads: usize, span: &Span) -> Result<
         .num_threads(threads)
         .build()
         .context("cannot start the threads of a case")?;
-    let result = pool.install(|| -> Result<_> {
-        let model = ImpactRun::build(case)?;
+    let (summary, history) = pool.install(|| -> Result<_> {
         let _entered = span.enter();
         let mut bar = Bar::new(span);
+        if case.mesh.symmetry.is_axisymmetric() {
+            // The r-z model draws no pictures yet.
+            let model = RzImpactRun::build(case)?;
+            let (result, _) = run_rz_impact(model, Some(folder), &mut bar)?;
+            return Ok((serde_json::to_value(&result.summary)?, result.history));
+        }
+        let model = ImpactRun::build(case)?;
         let (result, _) = run_impact(model, Some(folder), &mut bar)?;
-        Ok(result)
+        pictures::draw(&result, case, folder)?;
+        Ok((serde_json::to_value(&result.summary)?, result.history))
     })?;
-    pictures::draw(&result, case, folder)?;
-    let summary = serde_json::to_value(&result.summary)?;
     Ok(Finished {
         summary,
-        crater_history: result
-            .history
+        crater_history: history
             .iter()
             .map(|r| (r.time_ns, r.crater_depth_um))
             .collect(),

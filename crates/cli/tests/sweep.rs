@@ -327,3 +327,42 @@ fn vint_gives_an_answer_and_a_record_even_when_not_bracketed() {
     let html = std::fs::read_to_string(dir.path().join("vi/report.html")).unwrap();
     assert!(html.contains("<table>") && html.contains("data:image/png;base64,"));
 }
+
+/// A sweep of the axisymmetric model runs each case in r–z (the study runner dispatches on
+/// `mesh.symmetry`): the faster impact makes the deeper crater, and each summary says it
+/// came from the r–z model.
+#[test]
+fn a_sweep_runs_the_axisymmetric_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rz");
+    let mut args = vec![
+        "sweep",
+        "--set",
+        "mesh.symmetry=axisymmetric",
+        "--set",
+        "particle.velocity_m_s=300,500",
+        "--jobs",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(TINY);
+    let (ok, stdout, stderr) = coldspray(&args, tmp.path());
+    assert!(ok, "{stdout}\n{stderr}");
+    let (header, table) = rows(&out.join("sweep.csv"));
+    assert_eq!(table.len(), 2);
+    let status = column(&header, "status");
+    let crater = column(&header, "crater_depth_um");
+    assert!(table.iter().all(|r| r[status] == "ran"), "{table:?}");
+    let depth: Vec<f64> = table.iter().map(|r| r[crater].parse().unwrap()).collect();
+    assert!(depth[1] > depth[0] && depth[0] > 0.0, "{depth:?}");
+    for e in std::fs::read_dir(&out).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            let s: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap())
+                    .unwrap();
+            assert_eq!(s["model"], "axisymmetric", "{}", p.display());
+        }
+    }
+}
