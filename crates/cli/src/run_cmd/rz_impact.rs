@@ -32,16 +32,7 @@ pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()>
     );
     progress::catch_ctrl_c();
     let result = with_bar(|bar| run_rz_impact(model, Some(out), bar));
-    let (result, _) = result.map_err(|e| match e {
-        coldspray::DriverError::Stopped { time_ns } => {
-            println!(
-                "stopped at t = {time_ns:.3} ns; the outputs so far are in {}",
-                out.display()
-            );
-            anyhow::anyhow!("stopped by Ctrl-C before the end time")
-        }
-        e => e.into(),
-    })?;
+    let (result, _) = result.map_err(|e| progress::stopped_without_checkpoint(e, out))?;
     results::print_run(&result.summary, out)
 }
 
