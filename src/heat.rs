@@ -43,10 +43,11 @@ use coldspray_thermal::{
     BodySide, CellMaterial, CellMaterialMut, CellSide, ContactHeat, ContactPairs, ContactRule,
     ContactTotals, FaceCondition, GapConductance, GridBoundary, GridConduction,
     GridConductionSettings, GridFace, HexConduction, ImplicitGridConduction, ImplicitHexConduction,
-    ImplicitSettings, MaterialField, MeltState, MixtureChange, ThermalError, ThermalMaterial,
-    TimeAbove, heat_mixed_cells, mixture_temperature_into,
+    ImplicitSettings, MaterialField, MeltWatch, ThermalError, ThermalMaterial, TimeAbove,
 };
 use serde::{Deserialize, Serialize};
+
+use crate::heat_book::HeatBook;
 
 /// Which heat paths are on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,7 +104,7 @@ pub struct HeatAccount {
 
 impl HeatAccount {
     /// The contact's part of the account.
-    fn contact(&self) -> ContactTotals {
+    pub(crate) fn contact(&self) -> ContactTotals {
         ContactTotals {
             friction_to_body: self.friction_to_particle_j,
             friction_to_cells: self.friction_to_substrate_j,
@@ -113,16 +114,13 @@ impl HeatAccount {
     }
 
     /// Takes the contact's part of the account from `t`.
-    fn set_contact(&mut self, t: ContactTotals) {
+    pub(crate) fn set_contact(&mut self, t: ContactTotals) {
         self.friction_to_particle_j = t.friction_to_body;
         self.friction_to_substrate_j = t.friction_to_cells;
         self.friction_without_cell_j = t.friction_without_cell;
         self.gap_to_particle_j = t.gap_to_body;
     }
 }
-
-/// Melt and thermal extremes of the substrate, followed over the run.
-pub use coldspray_thermal::MeltWatch;
 
 /// The steps of the cooling phase: from `first_dt`, each `growth` times the last, at most
 /// `duration / COOLING_MIN_STEPS`.
@@ -144,6 +142,21 @@ impl CoolingPlan {
             first_dt: 1e-9,
             growth: 1.2,
         }
+    }
+    /// The step lengths of the plan, in order (s): from `first_dt`, each `growth` times the
+    /// last, at most `duration / COOLING_MIN_STEPS`, the last cut to end at `duration`.
+    pub fn steps(self) -> impl Iterator<Item = f64> {
+        let max_dt = self.duration / COOLING_MIN_STEPS;
+        let (mut t, mut dt) = (0.0, self.first_dt.min(max_dt));
+        std::iter::from_fn(move || {
+            if t >= self.duration * (1.0 - 1e-12) {
+                return None;
+            }
+            let h = dt.min(self.duration - t);
+            t += h;
+            dt = (dt * self.growth).min(max_dt);
+            Some(h)
+        })
     }
 }
 
@@ -190,24 +203,12 @@ pub struct CoolingReport {
 
 /// The heat model of an impact (module documentation).
 pub struct ImpactHeat {
-    settings: HeatSettings,
+    book: HeatBook,
     particle: HexConduction,
     substrate: GridConduction,
-    /// Thermal data of each substrate material, in the Euler solver's order.
-    materials: Vec<ThermalMaterial>,
     boundary: GridBoundary,
-    cell_volume: Vec<f64>,
-    node_t: Vec<f64>,
-    node_t0: Vec<f64>,
-    node_heat: Vec<f64>,
-    cell_t: Vec<f64>,
-    cell_t0: Vec<f64>,
-    cell_heat: Vec<f64>,
     /// The coupling points paired with the cells holding them.
     contact: ContactPairs,
-    stable_dt: f64,
-    account: HeatAccount,
-    watch: MeltWatch,
 }
 
 impl ImpactHeat {
@@ -220,7 +221,6 @@ impl ImpactHeat {
         coupling: &PenaltyCoupling,
         facets: &[[usize; 4]],
     ) -> Result<ImpactHeat, ThermalError> {
-        settings.gap.validate()?;
         let particle = HexConduction::new(mesh, solid.material().into())?;
         let materials: Vec<ThermalMaterial> =
             substrate.materials().iter().map(Into::into).collect();
@@ -243,94 +243,69 @@ impl ImpactHeat {
             GridConductionSettings::default(),
         )?;
         let n = grid.cell_count();
-        let cell_volume = cell_volumes(grid);
         let contact = ContactPairs::new(facets, coupling.points(), solid.node_count(), n)?;
         let melt = substrate.materials().first();
-        let tm = melt.map_or(f64::INFINITY, |m| m.melting_temperature());
-        let tg = melt.and_then(|m| m.glass_transition);
-        // Watched from the substrate's temperatures as read below.
-        let unwatched = MeltWatch::new(tm, tg, HOT_CELL_FRACTION, &[], &[])?;
-        let mut heat = ImpactHeat {
+        let melting = (
+            melt.map_or(f64::INFINITY, |m| m.melting_temperature()),
+            melt.and_then(|m| m.glass_transition),
+        );
+        let book = HeatBook::new(
             settings,
+            materials,
+            cell_volumes(grid),
+            solid.node_count(),
+            melting,
+        )?;
+        let mut heat = ImpactHeat {
+            book,
             particle,
             substrate: conduction,
-            materials,
             boundary,
-            cell_volume,
-            node_t: vec![0.0; solid.node_count()],
-            node_t0: vec![0.0; solid.node_count()],
-            node_heat: vec![0.0; solid.node_count()],
-            cell_t: vec![0.0; n],
-            cell_t0: vec![0.0; n],
-            cell_heat: vec![0.0; n],
             contact,
-            stable_dt: f64::INFINITY,
-            account: HeatAccount::default(),
-            watch: unwatched,
         };
         heat.read_temperatures(solid, substrate)?;
         if settings.conduction {
             let fields = fields(substrate);
             let sp = heat
                 .particle
-                .stable_time_step(solid.positions(), &heat.node_t)?;
-            let ss = heat.substrate.stable_time_step(&fields, &heat.cell_t)?;
-            heat.stable_dt = sp.min(ss);
+                .stable_time_step(solid.positions(), &heat.book.node_t)?;
+            let ss = heat
+                .substrate
+                .stable_time_step(&fields, &heat.book.cell_t)?;
+            heat.book.stable_dt = sp.min(ss);
         }
-        let phi = substrate.material_fraction();
-        heat.watch = MeltWatch::new(tm, tg, HOT_CELL_FRACTION, phi, &heat.cell_t)?;
+        heat.book.watch_from(substrate.material_fraction())?;
         Ok(heat)
     }
 
     /// The state to checkpoint.
     pub fn state(&self) -> HeatState {
-        let w = self.watch.state();
-        HeatState {
-            account: self.account,
-            above_tm: w.above_tm,
-            above_tg: w.above_tg,
-            max_temperature: w.max_temperature,
-            max_melted_volume: w.max_melted_volume,
-            max_melt_depth: w.max_melt_depth,
-            watched: w.watched,
-            stable_dt: self.stable_dt,
-        }
+        self.book.state()
     }
 
     /// Pours a checkpointed state into a model built from the same case.
     pub fn restore(&mut self, state: HeatState) -> Result<(), ThermalError> {
-        self.watch.restore(MeltState {
-            above_tm: state.above_tm,
-            above_tg: state.above_tg,
-            max_temperature: state.max_temperature,
-            max_melted_volume: state.max_melted_volume,
-            max_melt_depth: state.max_melt_depth,
-            watched: state.watched,
-        })?;
-        self.account = state.account;
-        self.stable_dt = state.stable_dt;
-        self.cell_heat.iter_mut().for_each(|q| *q = 0.0);
-        Ok(())
+        self.book.restore(state)
     }
 
     /// Largest stable step of the explicit conduction (s); infinite without conduction.
     pub fn stable_time_step(&self) -> f64 {
-        self.stable_dt
+        self.book.stable_dt
     }
 
     /// Heat exchanged so far.
     pub fn account(&self) -> HeatAccount {
-        self.account
+        self.book.account
     }
 
     /// The melt bookkeeping.
     pub fn melt(&self) -> &MeltWatch {
-        &self.watch
+        &self.book.watch
     }
 
     /// The settings in force.
     pub fn settings(&self) -> &HeatSettings {
-        &self.settings
+        &self.book.settings
     }
 
     /// Nodal temperatures from the element ones, cell mixture temperatures from the
@@ -341,7 +316,7 @@ impl ImpactHeat {
         substrate: &EulerSolver,
     ) -> Result<(), ThermalError> {
         self.particle
-            .nodal_temperatures_into(solid.element_temperatures(), &mut self.node_t)?;
+            .nodal_temperatures_into(solid.element_temperatures(), &mut self.book.node_t)?;
         self.read_cell_temperatures(substrate)
     }
 
@@ -354,7 +329,7 @@ impl ImpactHeat {
                 temperature: &fm.temperature,
             })
             .collect();
-        mixture_temperature_into(&materials, &self.cell_volume, &mut self.cell_t)
+        self.book.read_cells(&materials)
     }
 
     /// One thermal step of length `dt` after the mechanical step (module documentation).
@@ -366,53 +341,34 @@ impl ImpactHeat {
         facets: &[[usize; 4]],
         dt: f64,
     ) -> Result<(), ThermalError> {
-        if !(self.settings.conduction || self.settings.friction_heating) {
+        if !self.book.exchanges_heat() {
             // Adiabatic: only the melt bookkeeping, which reads the cells.
             self.read_cell_temperatures(substrate)?;
-            return self.watch_step(substrate, dt);
+            return self.book.watch_step(substrate.material_fraction(), dt);
         }
         self.read_temperatures(solid, substrate)?;
-        self.node_t0.copy_from_slice(&self.node_t);
-        self.cell_t0.copy_from_slice(&self.cell_t);
-        let rule = ContactRule {
-            friction_heating: self.settings.friction_heating,
-            friction_to_body: self.settings.friction_to_particle,
-            gap: self.settings.conduction.then_some(self.settings.gap),
-        };
+        self.book.begin_step();
+        let rule = self.book.impact_rule();
         self.contact_heat(substrate, coupling, facets, dt, &rule)?;
-        if self.settings.conduction {
+        if self.book.settings.conduction {
             let fields = fields(substrate);
-            let rp = self
-                .particle
-                .step(solid.positions(), &mut self.node_t, dt)?;
-            let rs = self.substrate.step(&fields, &mut self.cell_t, dt)?;
-            self.account.boundary_j += rs.boundary_heat;
-            self.stable_dt = rp.stable_dt.min(rs.stable_dt);
-            // Conduction's enthalpy change of every node joins the contact heat.
-            let c = &self.particle.material().specific_heat;
-            let masses = self.particle.node_masses();
-            for (((q, &m), &t0), &t1) in self
-                .node_heat
-                .iter_mut()
-                .zip(masses)
-                .zip(&self.node_t0)
-                .zip(&self.node_t)
-            {
-                if t1 != t0 {
-                    *q += m * (c.enthalpy(t1) - c.enthalpy(t0));
-                }
-            }
+            let b = &mut self.book;
+            let rp = self.particle.step(solid.positions(), &mut b.node_t, dt)?;
+            let rs = self.substrate.step(&fields, &mut b.cell_t, dt)?;
+            b.account.boundary_j += rs.boundary_heat;
+            b.stable_dt = rp.stable_dt.min(rs.stable_dt);
+            b.add_conduction_to_nodes(self.particle.node_masses(), self.particle.material());
         }
         self.particle
-            .add_nodal_heat_to_elements(solid.temperatures_mut(), &self.node_heat)?;
+            .add_nodal_heat_to_elements(solid.temperatures_mut(), &self.book.node_heat)?;
         self.heat_cells(substrate)?;
         // The melt bookkeeping reads the cells; the nodes are read again at the next step.
         self.read_cell_temperatures(substrate)?;
-        self.watch_step(substrate, dt)
+        self.book.watch_step(substrate.material_fraction(), dt)
     }
 
     /// Zeroes the heat buffers, pairs the coupling points with their cells and adds the
-    /// contact heat of `rule` over `dt` into `node_heat` and `cell_heat`.
+    /// contact heat of `rule` over `dt` into the book's node and cell heats.
     fn contact_heat(
         &mut self,
         substrate: &EulerSolver,
@@ -421,38 +377,34 @@ impl ImpactHeat {
         dt: f64,
         rule: &ContactRule,
     ) -> Result<(), ThermalError> {
-        self.node_heat.iter_mut().for_each(|q| *q = 0.0);
-        // The last pairing's cells are the only ones the contact wrote.
-        for &c in self.contact.cells() {
-            self.cell_heat[c] = 0.0;
-        }
+        self.book.clear_heat(self.contact.cells());
         self.contact.pair(substrate.grid(), coupling.points())?;
+        let b = &mut self.book;
         let body = BodySide {
             facets,
-            temperature: &self.node_t,
+            temperature: &b.node_t,
             mass: self.particle.node_masses(),
             material: self.particle.material(),
         };
         let fields = fields(substrate);
         let cells = CellSide {
-            temperature: &self.cell_t,
-            volume: &self.cell_volume,
+            temperature: &b.cell_t,
+            volume: &b.cell_volume,
             fields: &fields,
-            materials: &self.materials,
+            materials: &b.materials,
         };
-        let mut totals = self.account.contact();
+        let mut totals = b.account.contact();
         let heat = ContactHeat {
-            node_heat: &mut self.node_heat,
-            cell_heat: &mut self.cell_heat,
+            node_heat: &mut b.node_heat,
+            cell_heat: &mut b.cell_heat,
             totals: &mut totals,
         };
         self.contact.exchange(&body, &cells, rule, dt, heat)?;
-        self.account.set_contact(totals);
+        b.account.set_contact(totals);
         Ok(())
     }
 
-    /// Cell heat (contact heat plus, in conduction, the conduction's enthalpy change) to the
-    /// cell's materials in proportion to their heat capacity.
+    /// Cell heat to the cells' materials ([`HeatBook::heat_cells`]).
     fn heat_cells(&mut self, substrate: &mut EulerSolver) -> Result<(), ThermalError> {
         // Only cells holding material are written, so the steps keep skipping calm void.
         let mut materials: Vec<CellMaterialMut<'_>> = substrate
@@ -463,39 +415,19 @@ impl ImpactHeat {
                 temperature: fm.temperature,
             })
             .collect();
-        let change = self.settings.conduction.then_some(MixtureChange {
-            before: &self.cell_t0,
-            after: &self.cell_t,
-        });
-        heat_mixed_cells(
-            &self.materials,
-            &mut materials,
-            &self.cell_volume,
-            &self.cell_heat,
-            change,
-        )
-    }
-
-    /// Time above `Tm`/`Tg`, the largest temperature and melted volume after a step.
-    fn watch_step(&mut self, substrate: &EulerSolver, dt: f64) -> Result<(), ThermalError> {
-        let phi = substrate.material_fraction();
-        self.watch.step(phi, &self.cell_t, &self.cell_volume, dt)
+        self.book.heat_cells(&mut materials)
     }
 
     /// Largest melted thickness along z over the columns of cells now (m); refreshes the
     /// running maximum (a pass over the grid: call it at output times).
     pub fn melt_depth_now(&mut self, substrate: &EulerSolver) -> Result<f64, ThermalError> {
         let phi = substrate.material_fraction();
-        self.watch.melt_depth(substrate.grid(), phi)
+        self.book.watch.melt_depth(substrate.grid(), phi)
     }
 
     /// Melted substrate volume now (m³, modelled part).
     pub fn melted_volume_now(&self, substrate: &EulerSolver) -> f64 {
-        let phi = substrate.material_fraction();
-        // The watch and the volumes are the substrate's, one entry per cell.
-        self.watch
-            .melted_volume(phi, &self.cell_volume)
-            .unwrap_or(0.0)
+        self.book.melted_volume(substrate.material_fraction())
     }
 
     /// Cooling after the impact: heat conduction alone on the final geometry, backward
@@ -510,21 +442,15 @@ impl ImpactHeat {
         facets: &[[usize; 4]],
         plan: CoolingPlan,
     ) -> Result<CoolingReport, ThermalError> {
-        let CoolingPlan {
-            duration,
-            first_dt,
-            growth,
-        } = plan;
         let started = std::time::Instant::now();
-        let mut report = CoolingReport::default();
-        if duration <= 0.0 {
-            return Ok(report);
+        if plan.duration <= 0.0 {
+            return Ok(CoolingReport::default());
         }
         self.read_temperatures(solid, substrate)?;
         let fields_now = fields(substrate);
         let mut grid_solver = ImplicitGridConduction::new(
             substrate.grid(),
-            self.materials.clone(),
+            self.book.materials.clone(),
             self.boundary,
             GridConductionSettings::default(),
             &fields_now,
@@ -535,48 +461,42 @@ impl ImpactHeat {
             solid.positions(),
             ImplicitSettings::default(),
         )?;
-        let gap_before = self.account.gap_to_particle_j;
-        let max_dt = duration / COOLING_MIN_STEPS;
-        let mut dt = first_dt.min(max_dt);
-        let mut t = 0.0;
-        // The contact as it was at the end of the impact; no friction any more.
-        let rule = ContactRule {
-            friction_heating: false,
-            friction_to_body: self.settings.friction_to_particle,
-            gap: Some(self.settings.gap),
-        };
-        while t < duration * (1.0 - 1e-12) {
-            let h = dt.min(duration - t);
+        let gap_before = self.book.account.gap_to_particle_j;
+        let rule = self.book.cooling_rule();
+        let mut report = CoolingReport::default();
+        for h in plan.steps() {
             self.contact_heat(substrate, coupling, facets, h, &rule)?;
-            self.particle
-                .add_nodal_heat(&mut self.node_t, &self.node_heat)?;
+            let b = &mut self.book;
+            self.particle.add_nodal_heat(&mut b.node_t, &b.node_heat)?;
             let f = fields(substrate);
-            self.substrate
-                .add_heat(&f, &mut self.cell_t, &self.cell_heat)?;
-            hex_solver.step(&mut self.node_t, h)?;
-            grid_solver.step(&mut self.cell_t, h)?;
-            self.watch
-                .advance(substrate.material_fraction(), &self.cell_t, h)?;
-            t += h;
+            self.substrate.add_heat(&f, &mut b.cell_t, &b.cell_heat)?;
+            hex_solver.step(&mut b.node_t, h)?;
+            grid_solver.step(&mut b.cell_t, h)?;
+            b.watch
+                .advance(substrate.material_fraction(), &b.cell_t, h)?;
+            report.duration_s += h;
             report.steps += 1;
-            dt = (dt * growth).min(max_dt);
         }
         // Back into the solvers: element temperatures from the nodes, each material of a
         // cell to the cell's temperature (conduction alone equalises a cell).
         self.particle
-            .element_temperatures_into(&self.node_t, solid.temperatures_mut())?;
+            .element_temperatures_into(&self.book.node_t, solid.temperatures_mut())?;
         for fm in substrate.temperatures_mut() {
-            for (c, t) in fm.temperature.iter_mut().enumerate() {
-                if fm.volume_fraction[c] > 0.0 {
-                    *t = self.cell_t[c];
-                }
-            }
+            set_present(fm.volume_fraction, fm.temperature, &self.book.cell_t);
         }
-        report.duration_s = t;
-        report.gap_to_particle_j = self.account.gap_to_particle_j - gap_before;
-        report.final_max_temperature_k = self.watch.hottest();
+        report.gap_to_particle_j = self.book.account.gap_to_particle_j - gap_before;
+        report.final_max_temperature_k = self.book.watch.hottest();
         report.wall_s = started.elapsed().as_secs_f64();
         Ok(report)
+    }
+}
+
+/// Each cell's temperature where the material is present (`φ > 0`) to the cell's `t`.
+pub(crate) fn set_present(fraction: &[f64], temperature: &mut [f64], t: &[f64]) {
+    for ((x, &f), &tc) in temperature.iter_mut().zip(fraction).zip(t) {
+        if f > 0.0 {
+            *x = tc;
+        }
     }
 }
 

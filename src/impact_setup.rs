@@ -103,13 +103,7 @@ impl ImpactRun {
         let symmetry = case.mesh.symmetry;
         let particle = sphere(rp, h, symmetry)?;
         let grid = case.grid_spec().build()?;
-        let coupled = case.thermal.mode == ThermalMode::Coupled;
-        // Coupled mode fixes the outer faces, as the paper (non-reflecting faces would let
-        // heat and material leave unaccounted).
-        let outer = match (coupled, s.boundary) {
-            (true, _) | (false, SubstrateBoundary::Fixed) => Boundary::Fixed,
-            (false, SubstrateBoundary::NonReflecting) => Boundary::NonReflecting,
-        };
+        let outer = outer_boundary(case);
         // Bottom and sides as asked, the top lets material and void out, symmetry planes
         // at x = 0 and y = 0 where the model is cut.
         let mut boundaries = Boundaries::all(outer).with(2, 1, Boundary::Outflow);
@@ -137,18 +131,7 @@ impl ImpactRun {
             euler,
             boundaries,
             coupling: case.contact.settings(),
-            heat: HeatSettings {
-                conduction: coupled && case.thermal.conduction,
-                friction_heating: coupled && case.thermal.conduction,
-                gap: GapConductance {
-                    conductance: case.thermal.gap_conductance_w_m2k,
-                    ..GapConductance::default()
-                },
-                friction_to_particle: case.thermal.friction_heat_to_particle,
-                outer_temperature: s.temperature_c + ZERO_CELSIUS_K,
-                symmetry_x0: symmetry.has_x0(),
-                symmetry_y0: symmetry.has_y0(),
-            },
+            heat: heat_settings(case),
         };
         let mut model = ImpactModel::new(setup).map_err(DriverError::ImpactSetup)?;
         first_step_fits(&mut model, case)?;
@@ -300,4 +283,32 @@ fn first_step_fits(model: &mut ImpactModel, case: &Case) -> Result<(), DriverErr
         .into());
     }
     Ok(())
+}
+
+/// The substrate's outer faces: as `substrate.boundary` asks, fixed in coupled mode, as the
+/// paper (non-reflecting faces would let heat and material leave unaccounted).
+pub(crate) fn outer_boundary(case: &Case) -> Boundary {
+    match (case.thermal.mode, case.substrate.boundary) {
+        (ThermalMode::Coupled, _) | (_, SubstrateBoundary::Fixed) => Boundary::Fixed,
+        (_, SubstrateBoundary::NonReflecting) => Boundary::NonReflecting,
+    }
+}
+
+/// The heat paths of `case`: in coupled mode (with `thermal.conduction`) conduction,
+/// friction heat and the gap conductance, the outer faces at the substrate's temperature.
+pub(crate) fn heat_settings(case: &Case) -> HeatSettings {
+    let on = case.thermal.mode == ThermalMode::Coupled && case.thermal.conduction;
+    let symmetry = case.mesh.symmetry;
+    HeatSettings {
+        conduction: on,
+        friction_heating: on,
+        gap: GapConductance {
+            conductance: case.thermal.gap_conductance_w_m2k,
+            ..GapConductance::default()
+        },
+        friction_to_particle: case.thermal.friction_heat_to_particle,
+        outer_temperature: case.substrate.temperature_c + ZERO_CELSIUS_K,
+        symmetry_x0: symmetry.has_x0(),
+        symmetry_y0: symmetry.has_y0(),
+    }
 }

@@ -1,6 +1,6 @@
 //! The axisymmetric (r–z) impact model: the particle's half-section of ring elements, the
 //! substrate on the r–z grid and the penalty coupling of the particle's outline with it,
-//! stepped in the order of [`crate::impact`] (adiabatic mode).
+//! stepped in the order of [`crate::impact`], with its heat model ([`crate::rz_heat`]).
 //!
 //! # One step, from `t^n` to `t^{n+1}`
 //!
@@ -22,7 +22,11 @@
 //!    axial momentum is exchanged exactly (Benson, CMAME 99 (1992) 235–394, §4 for the
 //!    coupling of a Lagrangian surface with an Eulerian mesh).
 //! 5. The substrate runs its Lagrangian phase (which applies the gathered forces) and its
-//!    remap over `Δt`; the melt watch follows the substrate's cell temperatures.
+//!    remap over `Δt`.
+//! 6. The heat step over `Δt` ([`RzImpactHeat::step`]): in coupled mode friction heat, gap
+//!    conductance and conduction in both bodies; in both modes the melt watch follows the
+//!    substrate's cell temperatures. In coupled mode `Δt` also stays within
+//!    `THERMAL_SAFETY` of the explicit conduction's stable step.
 //!
 //! Volumes, masses, axial momenta and energies are those of the whole body of revolution.
 
@@ -36,10 +40,11 @@ use coldspray_lagrange::rz::solid::RzSolidState;
 use coldspray_lagrange::{LagrangeError, RzSolid, SolverSettings};
 use coldspray_material::{Material, SymTensor};
 use coldspray_mesh::{QuadMesh, RectilinearGrid, RzGrid};
-use coldspray_thermal::{MeltState, MeltWatch, ThermalError};
+use coldspray_thermal::{MeltWatch, ThermalError};
 
-use crate::heat::HOT_CELL_FRACTION;
-use crate::impact::ModelEnergies;
+use crate::heat::{CoolingPlan, CoolingReport, HeatAccount, HeatSettings, HeatState};
+use crate::impact::{ModelEnergies, THERMAL_SAFETY};
+use crate::rz_heat::RzImpactHeat;
 
 /// Everything the r–z model is built from (SI units).
 #[derive(Clone, Debug)]
@@ -73,6 +78,9 @@ pub struct RzImpactSetup {
     pub boundaries: RzBoundaries,
     /// Coupling settings.
     pub coupling: CouplingSettings,
+    /// Heat paths (friction heat, conduction, gap conductance); the symmetry flags are
+    /// unused (the axis needs no condition).
+    pub heat: HeatSettings,
 }
 
 /// A failure of the r–z model, naming the part that failed.
@@ -87,8 +95,8 @@ pub enum RzImpactError {
     /// The coupling failed.
     #[error("coupling: {0}")]
     Coupling(#[from] CouplingError),
-    /// The melt bookkeeping failed.
-    #[error("melt bookkeeping: {0}")]
+    /// The heat model failed.
+    #[error("heat: {0}")]
     Thermal(#[from] ThermalError),
     /// The particle mesh has no outline to couple.
     #[error("the particle mesh has no outline to couple")]
@@ -142,8 +150,8 @@ pub struct RzImpactSnapshot {
     pub substrate: RzSnapshot,
     /// The coupling.
     pub coupling: RzCouplingState,
-    /// The melt bookkeeping.
-    pub melt: MeltState,
+    /// The heat model.
+    pub heat: HeatState,
     /// Substrate stable step for the next step (s).
     pub substrate_dt: f64,
     /// The substrate's node velocities of the step before and that step's velocity
@@ -174,11 +182,9 @@ pub struct RzImpactModel {
     /// `Σ φ_m` and `Σ φ_m K_m` per cell at `t^n` (scratch of the coupling).
     fraction: Vec<f64>,
     bulk: Vec<f64>,
-    /// Ring volume of each cell (m³).
-    cell_volumes: Vec<f64>,
     /// The grid as a one-cell-thick 3D slab, for the melt depth along the axial lines.
     slab: RectilinearGrid,
-    melt: MeltWatch,
+    heat: RzImpactHeat,
     cfl: f64,
     subcycling: bool,
     previous_velocities: Vec<[f64; 2]>,
@@ -236,23 +242,14 @@ impl RzImpactModel {
         )?;
         let coupling = RzPenaltyCoupling::new(&segments, solid.node_count(), setup.coupling)?;
         let grid = substrate.grid().clone();
-        let nr = grid.cells()[0];
-        let cell_volumes = (0..grid.cell_count())
-            .map(|c| grid.cell_volume(c % nr, c / nr))
-            .collect();
         let slab = RectilinearGrid {
             x: grid.r.clone(),
             y: vec![0.0, 1.0],
             z: grid.z.clone(),
         };
         let fraction = substrate.material_fraction();
-        let m = &substrate.materials()[0];
-        let melt = MeltWatch::new(
-            m.melting_temperature(),
-            m.glass_transition,
-            HOT_CELL_FRACTION,
-            &fraction,
-            &substrate.cells().materials[0].temperature,
+        let heat = RzImpactHeat::new(
+            setup.heat, &solid, &substrate, &coupling, &segments, &fraction,
         )?;
         let substrate_dt = substrate.stable_time_step().dt;
         let c0 = substrate.conservation();
@@ -269,9 +266,8 @@ impl RzImpactModel {
             segments,
             fraction,
             bulk: vec![0.0; n],
-            cell_volumes,
             slab,
-            melt,
+            heat,
             cfl: setup.cfl,
             subcycling: setup.subcycling,
             pending: vec![[0.0; 2]; previous_velocities.len()],
@@ -383,10 +379,12 @@ impl RzImpactModel {
         }
         self.substrate_dt = self.substrate.step(dt)?.dt;
         self.refresh_fields();
-        self.melt.step(
+        self.heat.step(
+            &mut self.solid,
+            &mut self.substrate,
+            &self.coupling,
+            &self.segments,
             &self.fraction,
-            &self.substrate.cells().materials[0].temperature,
-            &self.cell_volumes,
             dt,
         )?;
         self.time += dt;
@@ -462,10 +460,12 @@ impl RzImpactModel {
             .compute_in(&lag, &eul, self.solid.last_dt(), window)?)
     }
 
-    /// The substrate's step limit (s): its own stable step and the coupling's on the
-    /// substrate side (from the last coupling evaluation).
+    /// The substrate's step limit (s): its own stable step, the conduction's and the
+    /// coupling's on the substrate side (from the last coupling evaluation).
     fn substrate_limit(&self) -> f64 {
-        self.substrate_dt.min(self.last.euler_dt)
+        self.substrate_dt
+            .min(THERMAL_SAFETY * self.heat.stable_time_step())
+            .min(self.last.euler_dt)
     }
 
     /// The step the next [`RzImpactModel::step`] would take from the present state and the
@@ -603,25 +603,44 @@ impl RzImpactModel {
 
     /// Highest cell temperature of the substrate in cells at least half full (K).
     pub fn max_substrate_temperature(&self) -> f64 {
-        self.melt.hottest()
+        self.heat.melt().hottest()
     }
 
     /// Volume of substrate at or above its melting point now (m³).
-    pub fn melted_volume_now(&self) -> Result<f64, RzImpactError> {
-        Ok(self
-            .melt
-            .melted_volume(&self.fraction, &self.cell_volumes)?)
+    pub fn melted_volume_now(&self) -> f64 {
+        self.heat.melted_volume_now(&self.fraction)
     }
 
     /// The melt depth now (m), the largest thickness of melted substrate along z in any
     /// column, kept as the largest so far.
     pub fn melt_depth_now(&mut self) -> Result<f64, RzImpactError> {
-        Ok(self.melt.melt_depth(&self.slab, &self.fraction)?)
+        Ok(self
+            .heat
+            .melt_mut()
+            .melt_depth(&self.slab, &self.fraction)?)
     }
 
     /// The melt bookkeeping.
     pub fn melt(&self) -> &MeltWatch {
-        &self.melt
+        self.heat.melt()
+    }
+
+    /// Heat exchanged so far (J, whole body of revolution).
+    pub fn heat_account(&self) -> HeatAccount {
+        self.heat.account()
+    }
+
+    /// Cooling after the impact ([`RzImpactHeat::cool`]): conduction alone with the
+    /// implicit steps of `plan`; the mechanics stay frozen.
+    pub fn cool(&mut self, plan: CoolingPlan) -> Result<CoolingReport, RzImpactError> {
+        Ok(self.heat.cool(
+            &mut self.solid,
+            &mut self.substrate,
+            &self.coupling,
+            &self.segments,
+            &self.fraction,
+            plan,
+        )?)
     }
 
     /// Volume-averaged equivalent plastic strain of each substrate cell (–).
@@ -635,7 +654,7 @@ impl RzImpactModel {
             solid: self.solid.state(),
             substrate: self.substrate.state()?,
             coupling: self.coupling.state(),
-            melt: self.melt.state(),
+            heat: self.heat.state(),
             substrate_dt: self.substrate_dt,
             previous_velocities: self.previous_velocities.clone(),
             previous_interval: self.previous_interval,
@@ -651,7 +670,7 @@ impl RzImpactModel {
         self.solid.restore(s.solid)?;
         self.substrate.restore(s.substrate)?;
         self.coupling.restore(s.coupling)?;
-        self.melt.restore(s.melt)?;
+        self.heat.restore(s.heat)?;
         self.substrate_dt = s.substrate_dt;
         self.previous_velocities = s.previous_velocities;
         self.previous_interval = s.previous_interval;

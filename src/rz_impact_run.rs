@@ -12,10 +12,11 @@ use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd};
 use coldspray_mesh::{half_disk, write_vtu_quads};
 use serde::Serialize;
 
-use crate::case::{Case, CaseError, SubstrateBoundary, Target, ThermalMode};
+use crate::case::{Case, CaseError, Target};
 use crate::error::{DriverError, Guard};
-use crate::heat::HeatAccount;
+use crate::heat::{CoolingPlan, CoolingReport};
 use crate::impact::ModelEnergies;
+use crate::impact_setup::{heat_settings, outer_boundary};
 use crate::impact_summary::{ImpactSummary, Outcome};
 use crate::materials::load_material_for;
 use crate::output::{ImpactRow, impact_history_csv};
@@ -89,7 +90,7 @@ pub struct RzImpactRun {
 
 impl RzImpactRun {
     /// Validate the case and build the particle's half-section, the r–z substrate and
-    /// their coupling. The r–z model is adiabatic: `thermal.mode: coupled` is refused.
+    /// their coupling, with the heat paths of `thermal.mode`.
     pub fn build(case: &Case) -> Result<RzImpactRun, DriverError> {
         case.validate()?;
         if !case.mesh.symmetry.is_axisymmetric() {
@@ -104,16 +105,6 @@ impl RzImpactRun {
             return Err(DriverError::TargetKind {
                 expected: "Substrate",
             });
-        }
-        if case.thermal.mode == ThermalMode::Coupled {
-            return Err(CaseError::OutOfRange {
-                field: "thermal.mode".into(),
-                value: "coupled".into(),
-                allowed: "adiabatic for mesh.symmetry axisymmetric (the r–z model has no \
-                          conduction yet)"
-                    .into(),
-            }
-            .into());
         }
         let p = &case.particle;
         let s = &case.substrate;
@@ -147,11 +138,7 @@ impl RzImpactRun {
         let grid = case.grid_spec().build_rz()?;
         // The outer radius and the bottom as asked, the top lets material and void out (as
         // the 3D model's faces).
-        let outer = match s.boundary {
-            SubstrateBoundary::Fixed => Boundary::Fixed,
-            SubstrateBoundary::NonReflecting => Boundary::NonReflecting,
-        };
-        let boundaries = RzBoundaries::all(outer).with_top(Boundary::Outflow);
+        let boundaries = RzBoundaries::all(outer_boundary(case)).with_top(Boundary::Outflow);
         let setup = RzImpactSetup {
             particle,
             particle_material: particle_material.clone(),
@@ -167,6 +154,7 @@ impl RzImpactRun {
             euler: case.substrate_settings(),
             boundaries,
             coupling: case.contact.settings(),
+            heat: heat_settings(case),
         };
         let mut model = RzImpactModel::new(setup).map_err(setup_error)?;
         let (dt, _) = model.planned_step().map_err(setup_error)?;
@@ -253,6 +241,7 @@ impl RzImpactRun {
         st: &RzLoopState,
         status: RunStatus,
         failure: Option<String>,
+        cooling: Option<CoolingReport>,
     ) -> RzImpactSummary {
         let m = &self.model;
         let energies = m.energies();
@@ -301,9 +290,8 @@ impl RzImpactRun {
             melt_depth_um: melt.max_melt_depth * 1e6,
             time_above_tm_ns: melt.time_above_tm() * 1e9,
             time_above_tg_ns: melt.time_above_tg().map(|t| t * 1e9),
-            // Adiabatic: no heat crosses the contact or the boundaries.
-            heat: HeatAccount::default(),
-            cooling: None,
+            heat: m.heat_account(),
+            cooling,
             max_particle_temperature_c: st.tally.max_particle_temperature - ZERO_CELSIUS_K,
             max_substrate_plastic_strain: max(&m.substrate_plastic_strain()),
             max_particle_plastic_strain: max(m.solid.element_eqps()),
@@ -543,11 +531,9 @@ impl Simulation for RzImpactLoop {
         let leakage = m.leakage_fraction();
         tally.max_leakage = tally.max_leakage.max(leakage);
         let melted = m.melted_volume_now();
-        let depth = m.melt_depth_now();
-        let (melted, _) = match melted.and_then(|v| depth.map(|d| (v, d))) {
-            Ok(v) => v,
-            Err(source) => return Err(self.step_error(source)),
-        };
+        if let Err(source) = m.melt_depth_now() {
+            return Err(self.step_error(source));
+        }
         let tmax = tally.max_substrate_temperature;
         Ok(self.run.row(&e, tally.dt, tmax, leakage, melted))
     }
@@ -635,15 +621,34 @@ impl Simulation for RzImpactLoop {
         status: RunStatus,
         failure: Option<String>,
     ) -> Result<Option<RzImpactSummary>, DriverError> {
-        Ok(Some(self.run.summary(record, status, failure)))
+        Ok(Some(self.run.summary(record, status, failure, None)))
     }
 
+    /// The cooling phase when asked for, its frame stamped at the end of the cooling.
     fn finish(
         &mut self,
         record: &mut RecordOf<Self>,
-        _out: Option<&Path>,
+        out: Option<&Path>,
     ) -> Result<RzImpactSummary, DriverError> {
-        Ok(self.run.summary(record, RunStatus::Completed, None))
+        let cooling_time = self.run.case.thermal.cooling_time_us * 1e-6;
+        let cooling = if cooling_time > 0.0 {
+            let report = match self.run.model.cool(CoolingPlan::new(cooling_time)) {
+                Ok(report) => report,
+                Err(source) => return Err(self.step_error(source)),
+            };
+            if let Some(dir) = out
+                && self.run.case.output.paraview
+            {
+                let t = self.run.model.time() + report.duration_s;
+                self.run.write_frame(dir, t, &mut record.frames)?;
+            }
+            Some(report)
+        } else {
+            None
+        };
+        Ok(self
+            .run
+            .summary(record, RunStatus::Completed, None, cooling))
     }
 }
 

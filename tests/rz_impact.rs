@@ -194,9 +194,9 @@ fn the_rz_run_writes_the_outputs_of_the_3d_impact() {
 }
 
 /// Every 3D path refuses the axisymmetric symmetry with an error naming it, and the r–z
-/// model refuses what it does not model.
+/// model refuses what it does not model (a rigid wall, a 3D symmetry).
 #[test]
-fn the_3d_models_refuse_the_axisymmetric_case_and_it_refuses_coupled_heat() {
+fn the_3d_models_refuse_the_axisymmetric_case_and_it_refuses_theirs() {
     let c = rz_case(&["mesh.cells_per_diameter=4"]);
     match ImpactRun::build(&c) {
         Err(DriverError::Mesh(MeshError::Axisymmetric { .. })) => {}
@@ -210,14 +210,6 @@ fn the_3d_models_refuse_the_axisymmetric_case_and_it_refuses_coupled_heat() {
         other => panic!("{other:?}"),
     }
     assert!(Model::build(&wall).is_err());
-    let coupled = rz_case(&["thermal.mode=coupled"]);
-    match RzImpactRun::build(&coupled) {
-        Err(DriverError::Case(CaseError::OutOfRange { field, .. })) => {
-            assert_eq!(field, "thermal.mode")
-        }
-        Err(e) => panic!("{e}"),
-        Ok(_) => panic!("coupled mode accepted"),
-    }
     let quarter = Case::default();
     assert!(RzImpactRun::build(&quarter).is_err());
     // The memory estimate of the r–z case is that of its r–z grid: far below the 3D one's.
