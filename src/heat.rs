@@ -40,14 +40,15 @@ use coldspray_euler::EulerSolver;
 use coldspray_lagrange::Solid;
 use coldspray_mesh::{HexMesh, RectilinearGrid};
 use coldspray_thermal::{
-    BodySide, CellMaterial, CellMaterialMut, CellSide, ContactHeat, ContactPairs, ContactRule,
-    ContactTotals, FaceCondition, GapConductance, GridBoundary, GridConduction,
-    GridConductionSettings, GridFace, HexConduction, ImplicitGridConduction, ImplicitHexConduction,
-    ImplicitSettings, MaterialField, MeltWatch, ThermalError, ThermalMaterial, TimeAbove,
+    BodySide, CellMaterial, CellMaterialMut, ContactPairs, ContactRule, ContactTotals,
+    FaceCondition, GapConductance, GridBoundary, GridConduction, GridConductionSettings, GridFace,
+    HexConduction, ImplicitGridConduction, ImplicitHexConduction, ImplicitSettings, MaterialField,
+    ThermalError, TimeAbove,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::heat_book::HeatBook;
+pub use crate::heat_book::HeatModel;
+use crate::heat_book::{HeatBook, HeatSides, set_present};
 
 /// Which heat paths are on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,8 +203,10 @@ pub struct CoolingReport {
 }
 
 /// The heat model of an impact (module documentation).
-pub struct ImpactHeat {
-    book: HeatBook,
+pub type ImpactHeat = HeatModel<HexKernels>;
+
+/// The 3D kernels of [`ImpactHeat`].
+pub struct HexKernels {
     particle: HexConduction,
     substrate: GridConduction,
     boundary: GridBoundary,
@@ -211,7 +214,7 @@ pub struct ImpactHeat {
     contact: ContactPairs,
 }
 
-impl ImpactHeat {
+impl HeatModel<HexKernels> {
     /// The heat model of a particle `mesh` (reference geometry) and a substrate solver.
     pub fn new(
         settings: HeatSettings,
@@ -222,8 +225,12 @@ impl ImpactHeat {
         facets: &[[usize; 4]],
     ) -> Result<ImpactHeat, ThermalError> {
         let particle = HexConduction::new(mesh, solid.material().into())?;
-        let materials: Vec<ThermalMaterial> =
-            substrate.materials().iter().map(Into::into).collect();
+        let book = HeatBook::new(
+            settings,
+            substrate.materials(),
+            cell_volumes(substrate.grid()),
+            solid.node_count(),
+        )?;
         let t_out = FaceCondition::FixedTemperature(settings.outer_temperature);
         let mut boundary = GridBoundary::insulated()
             .with(GridFace::XMax, t_out)
@@ -238,98 +245,54 @@ impl ImpactHeat {
         let grid = substrate.grid();
         let conduction = GridConduction::new(
             grid,
-            materials.clone(),
+            book.materials.clone(),
             boundary,
             GridConductionSettings::default(),
         )?;
         let n = grid.cell_count();
         let contact = ContactPairs::new(facets, coupling.points(), solid.node_count(), n)?;
-        let melt = substrate.materials().first();
-        let melting = (
-            melt.map_or(f64::INFINITY, |m| m.melting_temperature()),
-            melt.and_then(|m| m.glass_transition),
-        );
-        let book = HeatBook::new(
-            settings,
-            materials,
-            cell_volumes(grid),
-            solid.node_count(),
-            melting,
-        )?;
-        let mut heat = ImpactHeat {
-            book,
+        let kernels = HexKernels {
             particle,
             substrate: conduction,
             boundary,
             contact,
         };
-        heat.read_temperatures(solid, substrate)?;
+        let mut heat = HeatModel { book, kernels };
+        let k = &mut heat.kernels;
+        read_nodes(&k.particle, solid, &mut heat.book)?;
+        read_cells(substrate, &mut heat.book)?;
         if settings.conduction {
             let fields = fields(substrate);
-            let sp = heat
+            let sp = k
                 .particle
                 .stable_time_step(solid.positions(), &heat.book.node_t)?;
-            let ss = heat
-                .substrate
-                .stable_time_step(&fields, &heat.book.cell_t)?;
+            let ss = k.substrate.stable_time_step(&fields, &heat.book.cell_t)?;
             heat.book.stable_dt = sp.min(ss);
         }
         heat.book.watch_from(substrate.material_fraction())?;
         Ok(heat)
     }
 
-    /// The state to checkpoint.
-    pub fn state(&self) -> HeatState {
-        self.book.state()
-    }
-
-    /// Pours a checkpointed state into a model built from the same case.
-    pub fn restore(&mut self, state: HeatState) -> Result<(), ThermalError> {
-        self.book.restore(state)
-    }
-
-    /// Largest stable step of the explicit conduction (s); infinite without conduction.
-    pub fn stable_time_step(&self) -> f64 {
-        self.book.stable_dt
-    }
-
-    /// Heat exchanged so far.
-    pub fn account(&self) -> HeatAccount {
-        self.book.account
-    }
-
-    /// The melt bookkeeping.
-    pub fn melt(&self) -> &MeltWatch {
-        &self.book.watch
-    }
-
-    /// The settings in force.
-    pub fn settings(&self) -> &HeatSettings {
-        &self.book.settings
-    }
-
-    /// Nodal temperatures from the element ones, cell mixture temperatures from the
-    /// materials'.
-    fn read_temperatures(
-        &mut self,
-        solid: &Solid,
-        substrate: &EulerSolver,
-    ) -> Result<(), ThermalError> {
-        self.particle
-            .nodal_temperatures_into(solid.element_temperatures(), &mut self.book.node_t)?;
-        self.read_cell_temperatures(substrate)
-    }
-
-    /// Cell mixture temperatures (mass-averaged over the cell's materials).
-    fn read_cell_temperatures(&mut self, substrate: &EulerSolver) -> Result<(), ThermalError> {
-        let materials: Vec<CellMaterial<'_>> = (substrate.cells().materials.iter())
-            .map(|fm| CellMaterial {
-                volume_fraction: &fm.volume_fraction,
-                density: &fm.density,
-                temperature: &fm.temperature,
-            })
-            .collect();
-        self.book.read_cells(&materials)
+    /// The bodies of a step or the cooling, borrowed with the model's kernels.
+    fn sides<'a>(
+        &'a mut self,
+        solid: &'a mut Solid,
+        substrate: &'a mut EulerSolver,
+        coupling: &'a PenaltyCoupling,
+        facets: &'a [[usize; 4]],
+    ) -> (&'a mut HeatBook, Sides<'a>) {
+        let k = &mut self.kernels;
+        let sides = Sides {
+            particle: &mut k.particle,
+            kernel: &mut k.substrate,
+            contact: &mut k.contact,
+            boundary: k.boundary,
+            solid,
+            substrate,
+            coupling,
+            facets,
+        };
+        (&mut self.book, sides)
     }
 
     /// One thermal step of length `dt` after the mechanical step (module documentation).
@@ -341,81 +304,8 @@ impl ImpactHeat {
         facets: &[[usize; 4]],
         dt: f64,
     ) -> Result<(), ThermalError> {
-        if !self.book.exchanges_heat() {
-            // Adiabatic: only the melt bookkeeping, which reads the cells.
-            self.read_cell_temperatures(substrate)?;
-            return self.book.watch_step(substrate.material_fraction(), dt);
-        }
-        self.read_temperatures(solid, substrate)?;
-        self.book.begin_step();
-        let rule = self.book.impact_rule();
-        self.contact_heat(substrate, coupling, facets, dt, &rule)?;
-        if self.book.settings.conduction {
-            let fields = fields(substrate);
-            let b = &mut self.book;
-            let rp = self.particle.step(solid.positions(), &mut b.node_t, dt)?;
-            let rs = self.substrate.step(&fields, &mut b.cell_t, dt)?;
-            b.account.boundary_j += rs.boundary_heat;
-            b.stable_dt = rp.stable_dt.min(rs.stable_dt);
-            b.add_conduction_to_nodes(self.particle.node_masses(), self.particle.material());
-        }
-        self.particle
-            .add_nodal_heat_to_elements(solid.temperatures_mut(), &self.book.node_heat)?;
-        self.heat_cells(substrate)?;
-        // The melt bookkeeping reads the cells; the nodes are read again at the next step.
-        self.read_cell_temperatures(substrate)?;
-        self.book.watch_step(substrate.material_fraction(), dt)
-    }
-
-    /// Zeroes the heat buffers, pairs the coupling points with their cells and adds the
-    /// contact heat of `rule` over `dt` into the book's node and cell heats.
-    fn contact_heat(
-        &mut self,
-        substrate: &EulerSolver,
-        coupling: &PenaltyCoupling,
-        facets: &[[usize; 4]],
-        dt: f64,
-        rule: &ContactRule,
-    ) -> Result<(), ThermalError> {
-        self.book.clear_heat(self.contact.cells());
-        self.contact.pair(substrate.grid(), coupling.points())?;
-        let b = &mut self.book;
-        let body = BodySide {
-            facets,
-            temperature: &b.node_t,
-            mass: self.particle.node_masses(),
-            material: self.particle.material(),
-        };
-        let fields = fields(substrate);
-        let cells = CellSide {
-            temperature: &b.cell_t,
-            volume: &b.cell_volume,
-            fields: &fields,
-            materials: &b.materials,
-        };
-        let mut totals = b.account.contact();
-        let heat = ContactHeat {
-            node_heat: &mut b.node_heat,
-            cell_heat: &mut b.cell_heat,
-            totals: &mut totals,
-        };
-        self.contact.exchange(&body, &cells, rule, dt, heat)?;
-        b.account.set_contact(totals);
-        Ok(())
-    }
-
-    /// Cell heat to the cells' materials ([`HeatBook::heat_cells`]).
-    fn heat_cells(&mut self, substrate: &mut EulerSolver) -> Result<(), ThermalError> {
-        // Only cells holding material are written, so the steps keep skipping calm void.
-        let mut materials: Vec<CellMaterialMut<'_>> = substrate
-            .temperatures_mut()
-            .map(|fm| CellMaterialMut {
-                volume_fraction: fm.volume_fraction,
-                density: fm.density,
-                temperature: fm.temperature,
-            })
-            .collect();
-        self.book.heat_cells(&mut materials)
+        let (book, mut sides) = self.sides(solid, substrate, coupling, facets);
+        book.step(&mut sides, dt)
     }
 
     /// Largest melted thickness along z over the columns of cells now (m); refreshes the
@@ -427,13 +317,11 @@ impl ImpactHeat {
 
     /// Melted substrate volume now (m³, modelled part).
     pub fn melted_volume_now(&self, substrate: &EulerSolver) -> f64 {
-        self.book.melted_volume(substrate.material_fraction())
+        self.melted_volume_at(substrate.material_fraction())
     }
 
-    /// Cooling after the impact: heat conduction alone on the final geometry, backward
-    /// Euler (sparse Cholesky) with the steps of `plan`; heat crosses the last contact
-    /// through the gap conductance (exponential pair relaxation, split from the
-    /// conduction). The temperatures of both bodies are updated in place.
+    /// Cooling after the impact ([`HeatBook::cool`]); the temperatures of both bodies are
+    /// updated in place.
     pub fn cool(
         &mut self,
         solid: &mut Solid,
@@ -442,61 +330,140 @@ impl ImpactHeat {
         facets: &[[usize; 4]],
         plan: CoolingPlan,
     ) -> Result<CoolingReport, ThermalError> {
-        let started = std::time::Instant::now();
-        if plan.duration <= 0.0 {
-            return Ok(CoolingReport::default());
-        }
-        self.read_temperatures(solid, substrate)?;
-        let fields_now = fields(substrate);
-        let mut grid_solver = ImplicitGridConduction::new(
-            substrate.grid(),
-            self.book.materials.clone(),
-            self.boundary,
-            GridConductionSettings::default(),
-            &fields_now,
-            ImplicitSettings::default(),
-        )?;
-        let mut hex_solver = ImplicitHexConduction::new(
-            &self.particle,
-            solid.positions(),
-            ImplicitSettings::default(),
-        )?;
-        let gap_before = self.book.account.gap_to_particle_j;
-        let rule = self.book.cooling_rule();
-        let mut report = CoolingReport::default();
-        for h in plan.steps() {
-            self.contact_heat(substrate, coupling, facets, h, &rule)?;
-            let b = &mut self.book;
-            self.particle.add_nodal_heat(&mut b.node_t, &b.node_heat)?;
-            let f = fields(substrate);
-            self.substrate.add_heat(&f, &mut b.cell_t, &b.cell_heat)?;
-            hex_solver.step(&mut b.node_t, h)?;
-            grid_solver.step(&mut b.cell_t, h)?;
-            b.watch
-                .advance(substrate.material_fraction(), &b.cell_t, h)?;
-            report.duration_s += h;
-            report.steps += 1;
-        }
-        // Back into the solvers: element temperatures from the nodes, each material of a
-        // cell to the cell's temperature (conduction alone equalises a cell).
-        self.particle
-            .element_temperatures_into(&self.book.node_t, solid.temperatures_mut())?;
-        for fm in substrate.temperatures_mut() {
-            set_present(fm.volume_fraction, fm.temperature, &self.book.cell_t);
-        }
-        report.gap_to_particle_j = self.book.account.gap_to_particle_j - gap_before;
-        report.final_max_temperature_k = self.book.watch.hottest();
-        report.wall_s = started.elapsed().as_secs_f64();
-        Ok(report)
+        let (book, mut sides) = self.sides(solid, substrate, coupling, facets);
+        book.cool(&mut sides, plan)
     }
 }
 
-/// Each cell's temperature where the material is present (`φ > 0`) to the cell's `t`.
-pub(crate) fn set_present(fraction: &[f64], temperature: &mut [f64], t: &[f64]) {
-    for ((x, &f), &tc) in temperature.iter_mut().zip(fraction).zip(t) {
-        if f > 0.0 {
-            *x = tc;
+/// The particle's nodal temperatures from its element ones.
+fn read_nodes(p: &HexConduction, solid: &Solid, book: &mut HeatBook) -> Result<(), ThermalError> {
+    p.nodal_temperatures_into(solid.element_temperatures(), &mut book.node_t)
+}
+
+/// Cell mixture temperatures (mass-averaged over the cell's materials).
+fn read_cells(substrate: &EulerSolver, book: &mut HeatBook) -> Result<(), ThermalError> {
+    let materials: Vec<CellMaterial<'_>> = (substrate.cells().materials.iter())
+        .map(|fm| CellMaterial {
+            volume_fraction: &fm.volume_fraction,
+            density: &fm.density,
+            temperature: &fm.temperature,
+        })
+        .collect();
+    book.read_cells(&materials)
+}
+
+/// The 3D bodies of a heat step ([`HeatSides`]).
+struct Sides<'a> {
+    particle: &'a mut HexConduction,
+    kernel: &'a mut GridConduction,
+    contact: &'a mut ContactPairs,
+    boundary: GridBoundary,
+    solid: &'a mut Solid,
+    substrate: &'a mut EulerSolver,
+    coupling: &'a PenaltyCoupling,
+    facets: &'a [[usize; 4]],
+}
+
+impl HeatSides for Sides<'_> {
+    type Cooling = (ImplicitHexConduction, ImplicitGridConduction);
+
+    fn fraction(&self) -> &[f64] {
+        self.substrate.material_fraction()
+    }
+
+    fn read_nodes(&mut self, book: &mut HeatBook) -> Result<(), ThermalError> {
+        read_nodes(self.particle, self.solid, book)
+    }
+
+    fn read_cells(&mut self, book: &mut HeatBook) -> Result<(), ThermalError> {
+        read_cells(self.substrate, book)
+    }
+
+    fn exchange(
+        &mut self,
+        b: &mut HeatBook,
+        rule: &ContactRule,
+        dt: f64,
+    ) -> Result<(), ThermalError> {
+        b.clear_heat(self.contact.cells());
+        self.contact
+            .pair(self.substrate.grid(), self.coupling.points())?;
+        let fields = fields(self.substrate);
+        b.contact_exchange(&fields, |node_t, cells, heat| {
+            let body = BodySide {
+                facets: self.facets,
+                temperature: node_t,
+                mass: self.particle.node_masses(),
+                material: self.particle.material(),
+            };
+            self.contact.exchange(&body, cells, rule, dt, heat)
+        })
+    }
+
+    fn conduct(&mut self, b: &mut HeatBook, dt: f64) -> Result<(), ThermalError> {
+        let fields = fields(self.substrate);
+        let rp = self
+            .particle
+            .step(self.solid.positions(), &mut b.node_t, dt)?;
+        let rs = self.kernel.step(&fields, &mut b.cell_t, dt)?;
+        b.account.boundary_j += rs.boundary_heat;
+        b.stable_dt = rp.stable_dt.min(rs.stable_dt);
+        b.add_conduction_to_nodes(self.particle.node_masses(), self.particle.material());
+        Ok(())
+    }
+
+    fn heat_bodies(&mut self, b: &HeatBook) -> Result<(), ThermalError> {
+        self.particle
+            .add_nodal_heat_to_elements(self.solid.temperatures_mut(), &b.node_heat)?;
+        // Only cells holding material are written, so the steps keep skipping calm void.
+        let mut materials: Vec<CellMaterialMut<'_>> = (self.substrate.temperatures_mut())
+            .map(|fm| CellMaterialMut {
+                volume_fraction: fm.volume_fraction,
+                density: fm.density,
+                temperature: fm.temperature,
+            })
+            .collect();
+        b.heat_cells(&mut materials)
+    }
+
+    fn start_cooling(&mut self, b: &HeatBook) -> Result<Self::Cooling, ThermalError> {
+        let grid = ImplicitGridConduction::new(
+            self.substrate.grid(),
+            b.materials.clone(),
+            self.boundary,
+            GridConductionSettings::default(),
+            &fields(self.substrate),
+            ImplicitSettings::default(),
+        )?;
+        let hex = ImplicitHexConduction::new(
+            self.particle,
+            self.solid.positions(),
+            ImplicitSettings::default(),
+        )?;
+        Ok((hex, grid))
+    }
+
+    fn cooling_step(
+        &mut self,
+        (hex, grid): &mut Self::Cooling,
+        b: &mut HeatBook,
+        h: f64,
+    ) -> Result<(), ThermalError> {
+        self.particle.add_nodal_heat(&mut b.node_t, &b.node_heat)?;
+        let f = fields(self.substrate);
+        self.kernel.add_heat(&f, &mut b.cell_t, &b.cell_heat)?;
+        hex.step(&mut b.node_t, h)?;
+        grid.step(&mut b.cell_t, h)?;
+        Ok(())
+    }
+
+    fn end_cooling(&mut self, b: &HeatBook) -> Result<(), ThermalError> {
+        self.particle
+            .element_temperatures_into(&b.node_t, self.solid.temperatures_mut())?;
+        for fm in self.substrate.temperatures_mut() {
+            set_present(fm.volume_fraction, fm.temperature, &b.cell_t);
         }
+        Ok(())
     }
 }
 

@@ -4,12 +4,107 @@
 //! own conduction kernels and contact pairing and orders the calls (the step of
 //! [`crate::heat`]'s module documentation).
 
+use coldspray_material::Material;
 use coldspray_thermal::{
-    CellMaterial, CellMaterialMut, ContactRule, MeltState, MeltWatch, MixtureChange, ThermalError,
-    ThermalMaterial, heat_mixed_cells, mixture_temperature_into,
+    CellMaterial, CellMaterialMut, CellSide, ContactHeat, ContactRule, MaterialField, MeltState,
+    MeltWatch, MixtureChange, ThermalError, ThermalMaterial, heat_mixed_cells,
+    mixture_temperature_into,
 };
 
-use crate::heat::{HOT_CELL_FRACTION, HeatAccount, HeatSettings, HeatState};
+use crate::heat::{
+    CoolingPlan, CoolingReport, HOT_CELL_FRACTION, HeatAccount, HeatSettings, HeatState,
+};
+
+/// The bodies of one heat model, borrowed for a step or the cooling: what differs between
+/// the 3D and the r–z models (their kernels, pairing and solvers). [`HeatBook::step`] and
+/// [`HeatBook::cool`] order the calls once for both.
+pub(crate) trait HeatSides {
+    /// The implicit solvers of the cooling phase.
+    type Cooling;
+    /// `Σ φ_m` of every substrate cell now.
+    fn fraction(&self) -> &[f64];
+    /// The particle's nodal temperatures from its element ones into `book.node_t`.
+    fn read_nodes(&mut self, book: &mut HeatBook) -> Result<(), ThermalError>;
+    /// The cells' mixture temperatures into `book.cell_t`.
+    fn read_cells(&mut self, book: &mut HeatBook) -> Result<(), ThermalError>;
+    /// Clears the book's heats, pairs the coupling points with their cells and adds the
+    /// contact heat of `rule` over `dt` ([`HeatBook::clear_heat`], then the exchange).
+    fn exchange(
+        &mut self,
+        book: &mut HeatBook,
+        rule: &ContactRule,
+        dt: f64,
+    ) -> Result<(), ThermalError>;
+    /// One explicit conduction step in both bodies over `dt`: the temperatures, the boundary
+    /// heat and the stable step in `book`, the nodes' enthalpy change added to their heat
+    /// ([`HeatBook::add_conduction_to_nodes`]).
+    fn conduct(&mut self, book: &mut HeatBook, dt: f64) -> Result<(), ThermalError>;
+    /// The book's node heats to the particle's elements, its cell heats to the cells'
+    /// materials ([`HeatBook::heat_cells`]).
+    fn heat_bodies(&mut self, book: &HeatBook) -> Result<(), ThermalError>;
+    /// The implicit solvers of both bodies on their present geometry and content.
+    fn start_cooling(&mut self, book: &HeatBook) -> Result<Self::Cooling, ThermalError>;
+    /// The book's heats into its node and cell temperatures, then one backward-Euler step
+    /// of `h` in each body.
+    fn cooling_step(
+        &mut self,
+        cooling: &mut Self::Cooling,
+        book: &mut HeatBook,
+        h: f64,
+    ) -> Result<(), ThermalError>;
+    /// The book's temperatures back into the solvers: the elements' from the nodes, each
+    /// present material of a cell to the cell's.
+    fn end_cooling(&mut self, book: &HeatBook) -> Result<(), ThermalError>;
+}
+
+/// A heat model: the shared book and the kernels `K` of its geometry (the 3D
+/// [`crate::heat::ImpactHeat`], the r–z [`crate::rz_heat::RzImpactHeat`]).
+pub struct HeatModel<K> {
+    pub(crate) book: HeatBook,
+    pub(crate) kernels: K,
+}
+
+impl<K> HeatModel<K> {
+    /// The state to checkpoint.
+    pub fn state(&self) -> HeatState {
+        self.book.state()
+    }
+
+    /// Pours a checkpointed state into a model built from the same case.
+    pub fn restore(&mut self, state: HeatState) -> Result<(), ThermalError> {
+        self.book.restore(state)
+    }
+
+    /// Largest stable step of the explicit conduction (s); infinite without conduction.
+    pub fn stable_time_step(&self) -> f64 {
+        self.book.stable_dt
+    }
+
+    /// Heat exchanged so far (J, in the modelled part).
+    pub fn account(&self) -> HeatAccount {
+        self.book.account
+    }
+
+    /// The melt bookkeeping.
+    pub fn melt(&self) -> &MeltWatch {
+        &self.book.watch
+    }
+
+    /// The melt bookkeeping (write), for the melt depth at output times.
+    pub fn melt_mut(&mut self) -> &mut MeltWatch {
+        &mut self.book.watch
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &HeatSettings {
+        &self.book.settings
+    }
+
+    /// Melted substrate volume now at material fraction `phi` (m³, modelled part).
+    pub fn melted_volume_at(&self, phi: &[f64]) -> f64 {
+        self.book.melted_volume(phi)
+    }
+}
 
 /// Temperatures, heats and accumulators of one heat model (module documentation).
 #[derive(Clone, Debug)]
@@ -36,16 +131,21 @@ pub(crate) struct HeatBook {
 }
 
 impl HeatBook {
-    /// The book of a particle of `nodes` nodes on a substrate of `materials` whose cells
-    /// have volumes `cell_volume`; the melt watch follows the first material and starts
-    /// watching at the first [`HeatBook::watch_from`].
+    /// The book of a particle of `nodes` nodes on a substrate of `materials` (in the Euler
+    /// solver's order) whose cells have volumes `cell_volume`; the melt watch follows the
+    /// first material and starts watching at the first [`HeatBook::watch_from`].
     pub fn new(
         settings: HeatSettings,
-        materials: Vec<ThermalMaterial>,
+        materials: &[Material],
         cell_volume: Vec<f64>,
         nodes: usize,
-        melting: (f64, Option<f64>),
     ) -> Result<HeatBook, ThermalError> {
+        let melt = materials.first();
+        let melting = (
+            melt.map_or(f64::INFINITY, |m| m.melting_temperature()),
+            melt.and_then(|m| m.glass_transition),
+        );
+        let materials: Vec<ThermalMaterial> = materials.iter().map(Into::into).collect();
         settings.gap.validate()?;
         let n = cell_volume.len();
         let watch = MeltWatch::new(melting.0, melting.1, HOT_CELL_FRACTION, &[], &[])?;
@@ -163,6 +263,31 @@ impl HeatBook {
         }
     }
 
+    /// The contact exchange of a step: the cells' side from the book and `fields`, the
+    /// running totals of the account; `exchange` is given the nodal temperatures, the
+    /// cells' side and the heat buffers, and calls the geometry's pairing exchange.
+    pub fn contact_exchange(
+        &mut self,
+        fields: &[MaterialField<'_>],
+        exchange: impl FnOnce(&[f64], &CellSide<'_>, ContactHeat<'_>) -> Result<(), ThermalError>,
+    ) -> Result<(), ThermalError> {
+        let cells = CellSide {
+            temperature: &self.cell_t,
+            volume: &self.cell_volume,
+            fields,
+            materials: &self.materials,
+        };
+        let mut totals = self.account.contact();
+        let heat = ContactHeat {
+            node_heat: &mut self.node_heat,
+            cell_heat: &mut self.cell_heat,
+            totals: &mut totals,
+        };
+        exchange(&self.node_t, &cells, heat)?;
+        self.account.set_contact(totals);
+        Ok(())
+    }
+
     /// Cell heat (contact heat plus, in conduction, the conduction's enthalpy change) to the
     /// cells' `materials` in proportion to their heat capacity.
     pub fn heat_cells(&self, materials: &mut [CellMaterialMut<'_>]) -> Result<(), ThermalError> {
@@ -191,5 +316,69 @@ impl HeatBook {
         self.watch
             .melted_volume(phi, &self.cell_volume)
             .unwrap_or(0.0)
+    }
+
+    /// One thermal step of length `dt` after the mechanical step (the steps of
+    /// [`crate::heat`]'s module documentation).
+    pub fn step(&mut self, s: &mut impl HeatSides, dt: f64) -> Result<(), ThermalError> {
+        if !self.exchanges_heat() {
+            // Adiabatic: only the melt bookkeeping, which reads the cells.
+            s.read_cells(self)?;
+            return self.watch_step(s.fraction(), dt);
+        }
+        s.read_nodes(self)?;
+        s.read_cells(self)?;
+        self.begin_step();
+        let rule = self.impact_rule();
+        s.exchange(self, &rule, dt)?;
+        if self.settings.conduction {
+            s.conduct(self, dt)?;
+        }
+        s.heat_bodies(self)?;
+        // The melt bookkeeping reads the cells; the nodes are read again at the next step.
+        s.read_cells(self)?;
+        self.watch_step(s.fraction(), dt)
+    }
+
+    /// Cooling after the impact: heat conduction alone on the final geometry, backward
+    /// Euler (sparse Cholesky) with the steps of `plan`; heat crosses the last contact
+    /// through the gap conductance (exponential pair relaxation, split from the
+    /// conduction). The temperatures of both bodies are updated in place.
+    pub fn cool(
+        &mut self,
+        s: &mut impl HeatSides,
+        plan: CoolingPlan,
+    ) -> Result<CoolingReport, ThermalError> {
+        let started = std::time::Instant::now();
+        if plan.duration <= 0.0 {
+            return Ok(CoolingReport::default());
+        }
+        s.read_nodes(self)?;
+        s.read_cells(self)?;
+        let mut cooling = s.start_cooling(self)?;
+        let gap_before = self.account.gap_to_particle_j;
+        let rule = self.cooling_rule();
+        let mut report = CoolingReport::default();
+        for h in plan.steps() {
+            s.exchange(self, &rule, h)?;
+            s.cooling_step(&mut cooling, self, h)?;
+            self.watch.advance(s.fraction(), &self.cell_t, h)?;
+            report.duration_s += h;
+            report.steps += 1;
+        }
+        s.end_cooling(self)?;
+        report.gap_to_particle_j = self.account.gap_to_particle_j - gap_before;
+        report.final_max_temperature_k = self.watch.hottest();
+        report.wall_s = started.elapsed().as_secs_f64();
+        Ok(report)
+    }
+}
+
+/// Each cell's temperature where the material is present (`φ > 0`) to the cell's `t`.
+pub(crate) fn set_present(fraction: &[f64], temperature: &mut [f64], t: &[f64]) {
+    for ((x, &f), &tc) in temperature.iter_mut().zip(fraction).zip(t) {
+        if f > 0.0 {
+            *x = tc;
+        }
     }
 }

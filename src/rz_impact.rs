@@ -44,7 +44,7 @@ use coldspray_thermal::{MeltWatch, ThermalError};
 
 use crate::heat::{CoolingPlan, CoolingReport, HeatAccount, HeatSettings, HeatState};
 use crate::impact::{ModelEnergies, THERMAL_SAFETY};
-use crate::rz_heat::RzImpactHeat;
+use crate::rz_heat::{RzBodies, RzImpactHeat};
 
 /// Everything the r–z model is built from (SI units).
 #[derive(Clone, Debug)]
@@ -379,14 +379,8 @@ impl RzImpactModel {
         }
         self.substrate_dt = self.substrate.step(dt)?.dt;
         self.refresh_fields();
-        self.heat.step(
-            &mut self.solid,
-            &mut self.substrate,
-            &self.coupling,
-            &self.segments,
-            &self.fraction,
-            dt,
-        )?;
+        let (heat, bodies) = self.heat_and_bodies();
+        heat.step(bodies, dt)?;
         self.time += dt;
         self.cycle += 1;
         self.last = coupling;
@@ -608,7 +602,7 @@ impl RzImpactModel {
 
     /// Volume of substrate at or above its melting point now (m³).
     pub fn melted_volume_now(&self) -> f64 {
-        self.heat.melted_volume_now(&self.fraction)
+        self.heat.melted_volume_at(&self.fraction)
     }
 
     /// The melt depth now (m), the largest thickness of melted substrate along z in any
@@ -633,14 +627,8 @@ impl RzImpactModel {
     /// Cooling after the impact ([`RzImpactHeat::cool`]): conduction alone with the
     /// implicit steps of `plan`; the mechanics stay frozen.
     pub fn cool(&mut self, plan: CoolingPlan) -> Result<CoolingReport, RzImpactError> {
-        Ok(self.heat.cool(
-            &mut self.solid,
-            &mut self.substrate,
-            &self.coupling,
-            &self.segments,
-            &self.fraction,
-            plan,
-        )?)
+        let (heat, bodies) = self.heat_and_bodies();
+        Ok(heat.cool(bodies, plan)?)
     }
 
     /// Volume-averaged equivalent plastic strain of each substrate cell (–).
@@ -663,6 +651,18 @@ impl RzImpactModel {
             cycle: self.cycle,
             last: self.last,
         })
+    }
+
+    /// The heat model and the bodies it works on.
+    fn heat_and_bodies(&mut self) -> (&mut RzImpactHeat, RzBodies<'_>) {
+        let bodies = RzBodies {
+            solid: &mut self.solid,
+            substrate: &mut self.substrate,
+            coupling: &self.coupling,
+            segments: &self.segments,
+            phi: &self.fraction,
+        };
+        (&mut self.heat, bodies)
     }
 
     /// Pour a snapshot into a model built from the same case.
