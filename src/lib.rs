@@ -29,6 +29,7 @@ pub mod run;
 pub mod run_state;
 pub mod rz_impact;
 pub mod rz_impact_run;
+mod rz_section;
 pub mod section;
 pub mod time_loop;
 

@@ -22,6 +22,7 @@ use crate::output::{ImpactRow, impact_history_csv};
 use crate::progress::Progress;
 use crate::run_state::ImpactTally;
 use crate::rz_impact::{RzImpactError, RzImpactModel, RzImpactSetup};
+use crate::section::SectionData;
 use crate::time_loop::{self, LoopRecord, RecordOf, RunStatus, Schedule, Simulation, at_end};
 
 /// What `check` reports about an r–z impact model.
@@ -65,12 +66,20 @@ pub struct RzImpactSummary {
 /// The loop record of an r–z run.
 pub type RzLoopState = LoopRecord<ImpactRow, ImpactTally, [Vec<PvdEntry>; 2]>;
 
-/// The result of an r–z impact run: its summary and its history.
+/// The result of an r–z impact run: its summary, its history and the sections of the r–z
+/// plane ([`RzImpactRun::section`]).
 pub struct RzImpactResult {
     /// `summary.json`.
     pub summary: RzImpactSummary,
     /// `history.csv`, one row per output interval.
     pub history: Vec<ImpactRow>,
+    /// Section at the end of the impact.
+    pub section: SectionData,
+    /// Section after the cooling phase, when there was one.
+    pub cooled_section: Option<SectionData>,
+    /// Sections at `output.section_times_ns` (in increasing time, duplicates once), each
+    /// taken at the first step at or after its time.
+    pub sections: Vec<SectionData>,
 }
 
 /// A case with `mesh.symmetry: axisymmetric`, built into the r–z model.
@@ -470,6 +479,16 @@ fn setup_error(e: RzImpactError) -> DriverError {
 /// The r–z run as a [`Simulation`] of the time loop.
 struct RzImpactLoop {
     run: RzImpactRun,
+    /// `output.section_times_ns`, sorted (ns).
+    section_times: Vec<f64>,
+    /// The next of them to take.
+    next_section: usize,
+    /// The sections taken.
+    sections: Vec<SectionData>,
+    /// The section at the end of the impact, once finished.
+    end_section: Option<SectionData>,
+    /// The section after the cooling phase, once finished with one.
+    cooled_section: Option<SectionData>,
 }
 
 impl RzImpactLoop {
@@ -515,10 +534,16 @@ impl Simulation for RzImpactLoop {
         }
     }
 
-    /// The deepest penetration, every step.
+    /// The sections that are due and the deepest penetration, every step.
     fn begin_step(&mut self, end: f64, tally: &mut ImpactTally) -> Result<bool, DriverError> {
+        let t = self.run.model.time();
+        while self.next_section < self.section_times.len()
+            && t >= self.section_times[self.next_section] * 1e-9 * (1.0 - 1e-12)
+        {
+            self.sections.push(self.run.section());
+            self.next_section += 1;
+        }
         let m = &self.run.model;
-        let t = m.time();
         let pen = m.particle_penetration();
         if pen > tally.max_penetration {
             tally.max_penetration = pen;
@@ -638,11 +663,14 @@ impl Simulation for RzImpactLoop {
         Ok(Some(self.run.summary(record, status, failure)))
     }
 
+    /// The section at the end of the impact (a cooling phase after it takes
+    /// `cooled_section`).
     fn finish(
         &mut self,
         record: &mut RecordOf<Self>,
         _out: Option<&Path>,
     ) -> Result<RzImpactSummary, DriverError> {
+        self.end_section = Some(self.run.section());
         Ok(self.run.summary(record, RunStatus::Completed, None))
     }
 }
@@ -679,12 +707,23 @@ pub fn run_rz_impact(
     out: Option<&Path>,
     progress: &mut dyn Progress,
 ) -> Result<(RzImpactResult, RzImpactRun), DriverError> {
-    let mut sim = RzImpactLoop { run };
+    let section_times = run.case.output.sorted_section_times();
+    let mut sim = RzImpactLoop {
+        run,
+        next_section: 0,
+        sections: Vec::with_capacity(section_times.len()),
+        section_times,
+        end_section: None,
+        cooled_section: None,
+    };
     let (summary, record) = time_loop::run(&mut sim, out, progress, None, None)?;
     Ok((
         RzImpactResult {
             summary,
             history: record.history,
+            section: sim.end_section.unwrap_or_default(),
+            cooled_section: sim.cooled_section,
+            sections: sim.sections,
         },
         sim.run,
     ))
