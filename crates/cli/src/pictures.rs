@@ -1,12 +1,14 @@
 //! The pictures of an impact run: crater depth and penetration against time, and the
 //! mid-plane sections (volume fraction, plastic strain, temperature) at the end, at the
-//! asked times and after the cooling. Drawn after a run, by `run` and by every study.
+//! asked times and after the cooling. Drawn after a run, by `run` and by every study; the
+//! r–z model's are the same files, its r–z plane mirrored about the axis.
 
 use std::path::Path;
 
 use anyhow::Result;
 use coldspray::case::Case;
-use coldspray::impact_run::{ImpactResult, SectionData};
+use coldspray::impact_run::{ImpactResult, ImpactRow, ImpactSummary, SectionData};
+use coldspray::rz_impact_run::RzImpactResult;
 
 use crate::plots::{self, Section, Series};
 
@@ -14,6 +16,71 @@ use crate::plots::{self, Section, Series};
 /// mid-plane sections (volume fraction, plastic strain, temperature) at the end, at the
 /// asked times and after the cooling.
 pub fn draw(result: &ImpactResult, case: &Case, out: &Path) -> Result<()> {
+    // A model cut at x = 0 is drawn with its mirror image, as the paper's pictures.
+    let mirror = case.mesh.symmetry.has_x0();
+    draw_parts(
+        &Parts {
+            summary: &result.summary,
+            history: &result.history,
+            section: &result.section,
+            cooled_section: result.cooled_section.as_ref(),
+            sections: &result.sections,
+            mirror,
+        },
+        case,
+        out,
+    )
+}
+
+/// The pictures of an r–z impact run, the same files as [`draw`]'s: the sections show the
+/// r–z plane and its mirror image at −r, a whole cross-section through the axis.
+pub fn draw_rz(result: &RzImpactResult, case: &Case, out: &Path) -> Result<()> {
+    // The outline, closed along the axis, is drawn open: mirrored, it continues through its
+    // image instead (a line down the axis would cut the particle in two).
+    let half = |s: &SectionData| SectionData {
+        outline: open_on_axis(&s.outline),
+        ..s.clone()
+    };
+    let sections: Vec<SectionData> = result.sections.iter().map(half).collect();
+    let cooled = result.cooled_section.as_ref().map(half);
+    draw_parts(
+        &Parts {
+            summary: &result.summary.impact,
+            history: &result.history,
+            section: &half(&result.section),
+            cooled_section: cooled.as_ref(),
+            sections: &sections,
+            mirror: true,
+        },
+        case,
+        out,
+    )
+}
+
+/// `outline` without its closing point when it starts and ends at the same point on the
+/// axis x = 0.
+fn open_on_axis(outline: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    match (outline.first(), outline.last()) {
+        (Some(a), Some(b)) if outline.len() > 2 && a == b && a.0 == 0.0 => {
+            outline[..outline.len() - 1].to_vec()
+        }
+        _ => outline.to_vec(),
+    }
+}
+
+/// What the pictures of an impact are drawn from.
+struct Parts<'a> {
+    summary: &'a ImpactSummary,
+    history: &'a [ImpactRow],
+    section: &'a SectionData,
+    cooled_section: Option<&'a SectionData>,
+    sections: &'a [SectionData],
+    /// Draw the sections with their mirror image about x = 0.
+    mirror: bool,
+}
+
+/// The pictures of [`draw`] from their parts.
+fn draw_parts(result: &Parts<'_>, case: &Case, out: &Path) -> Result<()> {
     let crater: Vec<(f64, f64)> = result
         .history
         .iter()
@@ -45,11 +112,10 @@ pub fn draw(result: &ImpactResult, case: &Case, out: &Path) -> Result<()> {
         plots::DEFAULT_SIZE,
     )?;
     let velocity = result.summary.velocity_m_s;
-    // A model cut at x = 0 is drawn with its mirror image, as the paper's pictures.
-    let mirror = case.mesh.symmetry.has_x0();
+    let mirror = result.mirror;
     let tm = Some(result.summary.substrate_melting_temperature_c);
-    section_plots(&result.section, out, velocity, mirror, tm, None)?;
-    if let Some(cooled) = &result.cooled_section {
+    section_plots(result.section, out, velocity, mirror, tm, None)?;
+    if let Some(cooled) = result.cooled_section {
         section_plots(cooled, out, velocity, mirror, tm, Some("cooled"))?;
     }
     // Named by the time asked for; the title gives the time of the step taken.

@@ -1,6 +1,6 @@
 //! `coldspray run` and `coldspray check` for an impact case with `mesh.symmetry:
-//! axisymmetric`: the r–z model, its summary on the terminal. It takes no checkpoints and
-//! draws no pictures.
+//! axisymmetric`: the r–z model, its pictures (the 3D run's files, the r–z plane mirrored
+//! about the axis) and its summary on the terminal. It takes no checkpoints.
 
 use std::path::Path;
 
@@ -10,10 +10,11 @@ use coldspray::rz_impact_run::{RzImpactRun, run_rz_impact};
 use tracing::info;
 
 use crate::folders;
+use crate::pictures;
 use crate::progress::{self, with_bar};
 use crate::results;
 
-/// Run an r–z impact case into `out` and print its results.
+/// Run an r–z impact case into `out`, draw its pictures there and print its results.
 pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()> {
     if checkpoint_every.is_some() {
         anyhow::bail!(
@@ -33,6 +34,7 @@ pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()>
     progress::catch_ctrl_c();
     let result = with_bar(|bar| run_rz_impact(model, Some(out), bar));
     let (result, _) = result.map_err(|e| progress::stopped_without_checkpoint(e, out))?;
+    pictures::draw_rz(&result, case, out)?;
     results::print_run(&result.summary, out)
 }
 
