@@ -31,6 +31,7 @@ pub mod run_state;
 pub mod rz_heat;
 pub mod rz_impact;
 pub mod rz_impact_run;
+mod rz_section;
 pub mod section;
 pub mod time_loop;
 

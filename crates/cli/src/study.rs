@@ -64,9 +64,9 @@ fn run_fresh(case: &Case, folder: &Path, threads: usize, span: &Span) -> Result<
         let _entered = span.enter();
         let mut bar = Bar::new(span);
         if case.mesh.symmetry.is_axisymmetric() {
-            // The r-z model draws no pictures yet.
             let model = RzImpactRun::build(case)?;
             let (result, _) = run_rz_impact(model, Some(folder), &mut bar)?;
+            pictures::draw_rz(&result, case, folder)?;
             return Ok((serde_json::to_value(&result.summary)?, result.history));
         }
         let model = ImpactRun::build(case)?;
