@@ -114,6 +114,16 @@ pub enum RzImpactError {
         /// Cycle.
         cycle: u64,
     },
+    /// A snapshot array does not fit the model (a snapshot of another mesh or grid).
+    #[error("snapshot {what} has length {got}, the model {expected}")]
+    Snapshot {
+        /// The array.
+        what: &'static str,
+        /// Its length in the snapshot.
+        got: usize,
+        /// The model's.
+        expected: usize,
+    },
 }
 
 /// Most particle substeps one substrate step may take: more means a collapsing element.
@@ -133,8 +143,9 @@ pub struct RzImpactStep {
 }
 
 /// Everything of an [`RzImpactModel`] that changes during a run: the model is rebuilt from
-/// its case, then [`RzImpactModel::restore`] pours this back in.
-#[derive(Clone, Debug, PartialEq)]
+/// its case, then [`RzImpactModel::restore`] pours this back in. A checkpoint holds it in
+/// the postcard encoding of this derived serialization (field order is the layout).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RzImpactSnapshot {
     /// The particle.
     pub solid: RzSolidState,
@@ -646,8 +657,23 @@ impl RzImpactModel {
         })
     }
 
-    /// Pour a snapshot into a model built from the same case.
+    /// Pour a snapshot into a model built from the same case; a snapshot of another mesh
+    /// or grid is refused with the array that does not fit (the model may then be partly
+    /// restored: build it anew).
     pub fn restore(&mut self, s: RzImpactSnapshot) -> Result<(), RzImpactError> {
+        let expected = self.pending.len();
+        for (what, got) in [
+            ("previous velocities", s.previous_velocities.len()),
+            ("pending impulses", s.pending.len()),
+        ] {
+            if got != expected {
+                return Err(RzImpactError::Snapshot {
+                    what,
+                    got,
+                    expected,
+                });
+            }
+        }
         self.solid.restore(s.solid)?;
         self.substrate.restore(s.substrate)?;
         self.coupling.restore(s.coupling)?;

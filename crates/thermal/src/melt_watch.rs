@@ -16,7 +16,7 @@ use crate::error::{Result, ThermalError, check_len};
 use crate::melt::{TimeAbove, melt_profile};
 
 /// What a [`MeltWatch`] has gathered, for a checkpoint.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MeltState {
     /// Time above the melting temperature per cell.
     pub above_tm: TimeAbove,
