@@ -2,7 +2,8 @@
 //!
 //! A checkpoint holds the case (as RON text), the model's snapshot
 //! ([`crate::impact::ImpactSnapshot`] of an impact, [`coldspray_lagrange::SolidState`] of
-//! a rod on a wall) and the time loop's record ([`LoopState`], [`RodLoopState`]): see
+//! a rod on a wall, [`crate::rz_impact::RzImpactSnapshot`] of an r–z impact) and the time
+//! loop's record ([`LoopState`], [`RodLoopState`], [`RzLoopState`]): see
 //! [`crate::run_state`]. The time loop writes them ([`crate::time_loop`]); the file layout,
 //! its two alternating slots and the durable write are [`crate::checkpoint_file`]. This
 //! module reads them back and rebuilds the run.
@@ -21,6 +22,7 @@ use crate::case::Case;
 use crate::error::DriverError;
 use crate::impact_setup::ImpactRun;
 use crate::run::Model;
+use crate::rz_impact_run::{RzImpactRun, RzLoopState};
 
 /// A run rebuilt from a checkpoint, ready to continue.
 pub enum Resumed {
@@ -28,6 +30,20 @@ pub enum Resumed {
     Impact(Box<ImpactRun>, LoopState),
     /// A rod on a wall and its loop state.
     Rod(Box<Model>, RodLoopState),
+    /// An axisymmetric (r–z) impact and its loop state.
+    RzImpact(Box<RzImpactRun>, RzLoopState),
+}
+
+impl Resumed {
+    /// What the checkpoint holds, in words: "a 3D impact", "a rod on a wall" or "an
+    /// axisymmetric (r–z) impact".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Resumed::Impact(..) => "a 3D impact",
+            Resumed::Rod(..) => "a rod on a wall",
+            Resumed::RzImpact(..) => "an axisymmetric (r–z) impact",
+        }
+    }
 }
 
 /// The bytes of a checkpoint of `run` with loop state `st`.
@@ -46,6 +62,15 @@ pub fn encode_rod(
     checkpoint_every: Option<f64>,
 ) -> Result<Vec<u8>, DriverError> {
     model.checkpoint_bytes(st, checkpoint_every)
+}
+
+/// The bytes of a checkpoint of an axisymmetric (r–z) impact.
+pub fn encode_rz(
+    run: &RzImpactRun,
+    st: &RzLoopState,
+    checkpoint_every: Option<f64>,
+) -> Result<Vec<u8>, DriverError> {
+    run.checkpoint_bytes(st, checkpoint_every)
 }
 
 /// Decode and check checkpoint bytes: magic, format, version, length and checksum.
@@ -111,8 +136,20 @@ pub fn save_rod(
     save_bytes(dir, encode_rod(model, st, checkpoint_every)?)
 }
 
+/// [`save`] for an axisymmetric (r–z) impact.
+pub fn save_rz(
+    dir: &Path,
+    run: &RzImpactRun,
+    st: &RzLoopState,
+    checkpoint_every: Option<f64>,
+) -> Result<PathBuf, DriverError> {
+    save_bytes(dir, encode_rz(run, st, checkpoint_every)?)
+}
+
 /// Rebuild the run of a checkpoint from its case and pour the snapshot in; returns the run
 /// with the loop state to continue from, and the checkpoint interval it was written with.
+/// A snapshot that does not fit the model its case builds (another model or mesh) is
+/// refused with the builder's or the restore's error.
 pub fn resume(ck: Checkpoint) -> Result<(Resumed, Option<f64>), DriverError> {
     let case = Case::from_ron(&ck.case_ron, "checkpoint case")?;
     let resumed = match ck.state {
@@ -128,6 +165,13 @@ pub fn resume(ck: Checkpoint) -> Result<(Resumed, Option<f64>), DriverError> {
             model.solid.restore(*solid).map_err(DriverError::Setup)?;
             Resumed::Rod(Box::new(model), loop_state)
         }
+        RunState::RzImpact { model, loop_state } => {
+            let mut run = RzImpactRun::build(&case)?;
+            run.model
+                .restore(*model)
+                .map_err(|e| DriverError::RzModel(Box::new(e)))?;
+            Resumed::RzImpact(Box::new(run), loop_state)
+        }
     };
     Ok((resumed, ck.checkpoint_every))
 }
@@ -136,9 +180,22 @@ pub fn resume(ck: Checkpoint) -> Result<(Resumed, Option<f64>), DriverError> {
 pub fn resume_impact(ck: Checkpoint) -> Result<(ImpactRun, LoopState, Option<f64>), DriverError> {
     match resume(ck)? {
         (Resumed::Impact(run, st), every) => Ok((*run, st, every)),
-        (Resumed::Rod(..), _) => Err(err(
+        (other, _) => Err(err(
             Path::new("checkpoint"),
-            "holds a rod on a wall, not an impact",
+            format!("holds {}, not a 3D impact", other.kind()),
+        )),
+    }
+}
+
+/// [`resume`] of an axisymmetric (r–z) impact checkpoint.
+pub fn resume_rz_impact(
+    ck: Checkpoint,
+) -> Result<(RzImpactRun, RzLoopState, Option<f64>), DriverError> {
+    match resume(ck)? {
+        (Resumed::RzImpact(run, st), every) => Ok((*run, st, every)),
+        (other, _) => Err(err(
+            Path::new("checkpoint"),
+            format!("holds {}, not an axisymmetric (r–z) impact", other.kind()),
         )),
     }
 }

@@ -1,5 +1,6 @@
 //! What a checkpoint holds: the case, the model's snapshot and the time loop's record of
-//! each kind of run that takes checkpoints, with the tallies the models keep in it.
+//! each kind of run that takes checkpoints (the 3D impact, the body on a wall, the r–z
+//! impact), with the tallies the models keep in it.
 //!
 //! The model is rebuilt from the case and the snapshot poured in, so that the run goes on
 //! bit for bit as if it had never stopped (with the same thread count or not: the solvers
@@ -13,6 +14,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::DriverError;
 use crate::impact::ImpactSnapshot;
 use crate::output::{HistoryRow, ImpactRow};
+use crate::rz_impact::RzImpactSnapshot;
+use crate::rz_impact_run::RzLoopState;
 use crate::time_loop::LoopRecord;
 
 /// What a checkpoint holds.
@@ -50,6 +53,13 @@ pub enum RunState {
         solid: Box<SolidState>,
         /// The time loop's accumulators.
         loop_state: RodLoopState,
+    },
+    /// The axisymmetric (r–z) impact on the substrate (`mesh.symmetry: axisymmetric`).
+    RzImpact {
+        /// The r–z model's snapshot.
+        model: Box<RzImpactSnapshot>,
+        /// The time loop's accumulators.
+        loop_state: RzLoopState,
     },
 }
 

@@ -20,7 +20,7 @@ use crate::impact_summary::{ImpactSummary, Outcome};
 use crate::materials::load_material_for;
 use crate::output::{ImpactRow, impact_history_csv};
 use crate::progress::Progress;
-use crate::run_state::ImpactTally;
+use crate::run_state::{Checkpoint, ImpactTally, RunState};
 use crate::rz_impact::{RzImpactError, RzImpactModel, RzImpactSetup};
 use crate::time_loop::{self, LoopRecord, RecordOf, RunStatus, Schedule, Simulation, at_end};
 
@@ -629,6 +629,16 @@ impl Simulation for RzImpactLoop {
         Ok(())
     }
 
+    /// The r–z checkpoint ([`RzImpactRun::checkpoint_bytes`]), taken after the outputs of
+    /// its time as the 3D impact's.
+    fn checkpoint(
+        &self,
+        record: &RzLoopState,
+        every: Option<f64>,
+    ) -> Result<Option<Vec<u8>>, DriverError> {
+        self.run.checkpoint_bytes(record, every).map(Some)
+    }
+
     fn unfinished_summary(
         &mut self,
         record: &RzLoopState,
@@ -672,15 +682,28 @@ fn finite_guard(m: &RzImpactModel) -> Result<(), Guard> {
 }
 
 /// Run an r–z impact to the case's end time, writing `summary.json`, `history.csv` and the
-/// ParaView files into `out` when given. A stop by the caller or a failure writes the
-/// summary marked `stopped` or `failed`; the r–z model takes no checkpoints.
+/// ParaView files into `out` when given. A stop by the caller writes a checkpoint and the
+/// summary marked `stopped`, a failure the summary marked `failed`.
 pub fn run_rz_impact(
     run: RzImpactRun,
     out: Option<&Path>,
     progress: &mut dyn Progress,
 ) -> Result<(RzImpactResult, RzImpactRun), DriverError> {
+    run_rz_impact_with(run, out, progress, None, None)
+}
+
+/// [`run_rz_impact`] with a checkpoint into `out` every `checkpoint_every` of simulated time
+/// (s), continuing from `resume` when given (the model restored from the same checkpoint,
+/// [`crate::checkpoint::resume`]): the history and the ParaView series go on in `out`.
+pub fn run_rz_impact_with(
+    run: RzImpactRun,
+    out: Option<&Path>,
+    progress: &mut dyn Progress,
+    checkpoint_every: Option<f64>,
+    resume: Option<RzLoopState>,
+) -> Result<(RzImpactResult, RzImpactRun), DriverError> {
     let mut sim = RzImpactLoop { run };
-    let (summary, record) = time_loop::run(&mut sim, out, progress, None, None)?;
+    let (summary, record) = time_loop::run(&mut sim, out, progress, checkpoint_every, resume)?;
     Ok((
         RzImpactResult {
             summary,
@@ -688,4 +711,27 @@ pub fn run_rz_impact(
         },
         sim.run,
     ))
+}
+
+impl RzImpactRun {
+    /// The bytes of a checkpoint of this run with loop record `st`: the case, the model's
+    /// [`crate::rz_impact::RzImpactSnapshot`] and the record, as
+    /// [`RunState::RzImpact`](crate::run_state::RunState::RzImpact).
+    pub fn checkpoint_bytes(
+        &self,
+        st: &RzLoopState,
+        checkpoint_every: Option<f64>,
+    ) -> Result<Vec<u8>, DriverError> {
+        let model = self.model.state().map_err(setup_error)?;
+        let (cycle, time) = (model.cycle, model.time);
+        Checkpoint {
+            case_ron: self.case.to_ron(),
+            state: RunState::RzImpact {
+                model: Box::new(model),
+                loop_state: st.clone(),
+            },
+            checkpoint_every,
+        }
+        .encode(cycle, time)
+    }
 }
