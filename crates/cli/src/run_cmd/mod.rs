@@ -101,8 +101,9 @@ pub fn run(args: RunArgs) -> Result<()> {
     rod::continue_rod(model, &out, every, None)
 }
 
-/// Continue the run of the output folder `dir` from its newest valid checkpoint, an impact
-/// or a body on a wall; `checkpoint_every` replaces the checkpoint's own interval.
+/// Continue the run of the output folder `dir` from its newest valid checkpoint, a 3D or an
+/// axisymmetric (r–z) impact or a body on a wall, each in its own model (the checkpoint says
+/// which); `checkpoint_every` replaces the checkpoint's own interval.
 fn restart(dir: &Path, checkpoint_every: Option<f64>) -> Result<()> {
     let (path, header, ck) = checkpoint::read_latest(dir)?;
     info!(
@@ -121,6 +122,9 @@ fn restart(dir: &Path, checkpoint_every: Option<f64>) -> Result<()> {
         }
         (checkpoint::Resumed::Rod(model, state), every) => {
             rod::continue_rod(*model, dir, checkpoint_every.or(every), Some(state))
+        }
+        (checkpoint::Resumed::RzImpact(run, state), every) => {
+            rz_impact::drive(*run, dir, checkpoint_every.or(every), Some(state))
         }
     }
 }

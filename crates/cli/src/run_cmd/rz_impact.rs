@@ -1,25 +1,21 @@
 //! `coldspray run` and `coldspray check` for an impact case with `mesh.symmetry:
-//! axisymmetric`: the r–z model, its summary on the terminal. It takes no checkpoints and
-//! draws no pictures.
+//! axisymmetric`: the r–z model (with its checkpoints, and continued from one by `--restart`),
+//! its summary on the terminal. It draws no pictures.
 
 use std::path::Path;
 
 use anyhow::Result;
 use coldspray::case::Case;
-use coldspray::rz_impact_run::{RzImpactRun, run_rz_impact};
+use coldspray::rz_impact_run::{RzImpactRun, RzLoopState, run_rz_impact_with};
 use tracing::info;
 
 use crate::folders;
 use crate::progress::{self, with_bar};
 use crate::results;
 
-/// Run an r–z impact case into `out` and print its results.
+/// Run an r–z impact case into `out`, with a checkpoint every `checkpoint_every` of
+/// simulated time (s), and print its results.
 pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()> {
-    if checkpoint_every.is_some() {
-        anyhow::bail!(
-            "--checkpoint-every-ns: the axisymmetric model (mesh.symmetry axisymmetric) takes no checkpoints"
-        );
-    }
     let mut model = RzImpactRun::build(case)?;
     folders::create_with_case(out, case)?;
     let facts = model.info()?;
@@ -30,9 +26,20 @@ pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()>
         steps = facts.estimated_steps,
         "axisymmetric model built"
     );
+    drive(model, out, checkpoint_every, None)
+}
+
+/// Run (or continue, from `resume`) the r–z impact `run` into `out` and print its results;
+/// Ctrl-C stops it with a checkpoint and says how to continue.
+pub fn drive(
+    run: RzImpactRun,
+    out: &Path,
+    checkpoint_every: Option<f64>,
+    resume: Option<RzLoopState>,
+) -> Result<()> {
     progress::catch_ctrl_c();
-    let result = with_bar(|bar| run_rz_impact(model, Some(out), bar));
-    let (result, _) = result.map_err(|e| progress::stopped_without_checkpoint(e, out))?;
+    let result = with_bar(|bar| run_rz_impact_with(run, Some(out), bar, checkpoint_every, resume));
+    let (result, _) = result.map_err(|e| progress::stopped(e, out))?;
     results::print_run(&result.summary, out)
 }
 
