@@ -1,12 +1,13 @@
 //! `coldspray run` and `coldspray check` for an impact case with `mesh.symmetry:
-//! axisymmetric`: the r–z model, its pictures (the 3D run's files, the r–z plane mirrored
-//! about the axis) and its summary on the terminal. It takes no checkpoints.
+//! axisymmetric`: the r–z model (with its checkpoints, and continued from one by `--restart`),
+//! its pictures (the 3D run's files, the r–z plane mirrored about the axis) and its summary
+//! on the terminal.
 
 use std::path::Path;
 
 use anyhow::Result;
 use coldspray::case::Case;
-use coldspray::rz_impact_run::{RzImpactRun, run_rz_impact};
+use coldspray::rz_impact_run::{RzImpactRun, RzLoopState, run_rz_impact_with};
 use tracing::info;
 
 use crate::folders;
@@ -14,13 +15,9 @@ use crate::pictures;
 use crate::progress::{self, with_bar};
 use crate::results;
 
-/// Run an r–z impact case into `out`, draw its pictures there and print its results.
+/// Run an r–z impact case into `out`, with a checkpoint every `checkpoint_every` of
+/// simulated time (s), draw its pictures there and print its results.
 pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()> {
-    if checkpoint_every.is_some() {
-        anyhow::bail!(
-            "--checkpoint-every-ns: the axisymmetric model (mesh.symmetry axisymmetric) takes no checkpoints"
-        );
-    }
     let mut model = RzImpactRun::build(case)?;
     folders::create_with_case(out, case)?;
     let facts = model.info()?;
@@ -31,10 +28,21 @@ pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()>
         steps = facts.estimated_steps,
         "axisymmetric model built"
     );
+    drive(model, out, checkpoint_every, None)
+}
+
+/// Run (or continue, from `resume`) the r–z impact `run` into `out` and print its results;
+/// Ctrl-C stops it with a checkpoint and says how to continue.
+pub fn drive(
+    run: RzImpactRun,
+    out: &Path,
+    checkpoint_every: Option<f64>,
+    resume: Option<RzLoopState>,
+) -> Result<()> {
     progress::catch_ctrl_c();
-    let result = with_bar(|bar| run_rz_impact(model, Some(out), bar));
-    let (result, _) = result.map_err(|e| progress::stopped_without_checkpoint(e, out))?;
-    pictures::draw_rz(&result, case, out)?;
+    let result = with_bar(|bar| run_rz_impact_with(run, Some(out), bar, checkpoint_every, resume));
+    let (result, run) = result.map_err(|e| progress::stopped(e, out))?;
+    pictures::draw_rz(&result, &run.case, out)?;
     results::print_run(&result.summary, out)
 }
 
