@@ -298,3 +298,42 @@ fn a_checkpoint_of_one_model_is_refused_by_the_other() {
     let e = run7.model.restore(*model).unwrap_err().to_string();
     assert!(e.contains("snapshot"), "{e}");
 }
+
+/// The coupled r–z run with its cooling phase, stopped after 6 ns and continued from its
+/// checkpoint, ends as the uninterrupted one to the bit: the heat account, the melt watch
+/// and the conduction's stable step travel in the checkpoint.
+#[test]
+fn a_restarted_coupled_rz_run_with_cooling_ends_bit_for_bit() {
+    let mut case = small();
+    for kv in [
+        "thermal.mode=coupled",
+        "thermal.cooling_time_us=0.5",
+        "output.paraview=false",
+    ] {
+        case.set(kv).unwrap();
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (a, a_run) = run_rz_impact(RzImpactRun::build(&case).unwrap(), None, &mut Silent).unwrap();
+    assert!(a.summary.impact.heat.gap_to_particle_j != 0.0);
+    assert!(a.summary.impact.cooling.is_some());
+    let stopped = run_rz_impact_with(
+        RzImpactRun::build(&case).unwrap(),
+        Some(dir.path()),
+        &mut StopAt(6e-9),
+        Some(3e-9),
+        None,
+    );
+    assert!(matches!(stopped, Err(DriverError::Stopped { .. })));
+    let (_, _, ck) = checkpoint::read_latest(dir.path()).unwrap();
+    let (run, st, every) = checkpoint::resume_rz_impact(ck).unwrap();
+    let (b, b_run) = run_rz_impact_with(run, None, &mut Silent, every, Some(st)).unwrap();
+    let strip = |mut s: RzImpactSummary| {
+        if let Some(c) = s.impact.cooling.as_mut() {
+            c.wall_s = 0.0;
+        }
+        physics(s)
+    };
+    assert_eq!(strip(a.summary), strip(b.summary));
+    assert_eq!(a.history, b.history);
+    assert_eq!(state_bytes(&a_run), state_bytes(&b_run));
+}

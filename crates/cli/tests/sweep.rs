@@ -363,6 +363,10 @@ fn a_sweep_runs_the_axisymmetric_model() {
                 serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap())
                     .unwrap();
             assert_eq!(s["model"], "axisymmetric", "{}", p.display());
+            // Each case draws the r–z run's pictures in its folder.
+            for f in ["crater_depth.png", "section_temperature.png"] {
+                assert!(p.join(f).exists(), "{} has no {f}", p.display());
+            }
         }
     }
 }
