@@ -101,8 +101,45 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", message(&e));
             std::process::ExitCode::from(2)
         }
+    }
+}
+
+/// The error and its causes in one line, each cause once: a cause whose text the message
+/// already holds (an error that prints its source) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut m = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !m.contains(&c) {
+            m.push_str(": ");
+            m.push_str(&c);
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod message_tests {
+    use super::message;
+    use anyhow::Context;
+
+    #[test]
+    fn a_cause_the_message_prints_already_is_not_repeated() {
+        let mesh = coldspray::mesh::MeshError::NonPositive {
+            field: "particle.radius",
+            value: 0.0,
+        };
+        let e = anyhow::Error::from(coldspray::DriverError::from(mesh));
+        assert_eq!(
+            message(&e),
+            "mesh: particle.radius must be positive and finite, got 0"
+        );
+        // A context that does not print its cause still gets it.
+        let io: Result<(), std::io::Error> = Err(std::io::Error::other("disk full"));
+        let e = io.context("cannot write out/summary.json").unwrap_err();
+        assert_eq!(message(&e), "cannot write out/summary.json: disk full");
     }
 }

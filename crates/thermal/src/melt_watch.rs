@@ -151,8 +151,8 @@ impl MeltWatch {
             .zip(fraction)
             .zip(volume)
             .filter(|((t, _), _)| **t >= self.tm)
-            .map(|((_, f), v)| f * v)
-            .sum())
+            // From +0: `Sum` of no terms is −0, which the history would print as "-0.0".
+            .fold(0.0, |a, ((_, f), v)| a + f * v))
     }
 
     /// Largest melted thickness along z over the columns of cells of `grid` now (m);
@@ -224,6 +224,9 @@ mod tests {
         let mut w =
             MeltWatch::new(600.0, Some(420.0), 0.01, &fraction, &[590.0, 590.0, 700.0]).unwrap();
         assert_eq!(w.hottest(), 590.0);
+        // Nothing melted is +0 m³, not −0.
+        let none = w.melted_volume(&fraction, &volume).unwrap();
+        assert!(none == 0.0 && none.is_sign_positive(), "{none}");
         assert_eq!(w.max_temperature, 590.0);
         w.step(&fraction, &[610.0, 590.0, 700.0], &volume, 1.0)
             .unwrap();
