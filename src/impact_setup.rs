@@ -65,37 +65,9 @@ impl ImpactRun {
     /// Validate the case and build the particle, the substrate and their coupling.
     pub fn build(case: &Case) -> Result<ImpactRun, DriverError> {
         case.validate()?;
-        if case.target != Target::Substrate {
-            return Err(DriverError::TargetKind {
-                expected: "Substrate",
-            });
-        }
+        let (particle_material, substrate_material) = impact_materials(case)?;
         let p = &case.particle;
         let s = &case.substrate;
-        let particle_material = load_material_for("particle.material", &p.material)?;
-        let substrate_material = load_material_for("substrate.material", &s.material)?;
-        for (field, t, m) in [
-            (
-                "particle.temperature_c",
-                p.temperature_c,
-                &particle_material,
-            ),
-            (
-                "substrate.temperature_c",
-                s.temperature_c,
-                &substrate_material,
-            ),
-        ] {
-            let tm = m.melting_temperature() - ZERO_CELSIUS_K;
-            if t >= tm {
-                return Err(crate::case::CaseError::OutOfRange {
-                    field: field.into(),
-                    value: t.to_string(),
-                    allowed: format!("below the melting point of {}, {tm} °C", m.name),
-                }
-                .into());
-            }
-        }
         let dp = p.diameter_um * 1e-6;
         let rp = 0.5 * dp;
         let n = case.mesh.cells_per_diameter as f64;
@@ -274,6 +246,12 @@ fn first_step_fits(model: &mut ImpactModel, case: &Case) -> Result<(), DriverErr
         .planned_steps()
         .map_err(DriverError::ImpactSetup)?
         .substrate_dt;
+    end_time_fits(case, dt)
+}
+
+/// The end time holds at least the model's first time step `dt` (s), or the error naming
+/// `end_time_ns`.
+pub(crate) fn end_time_fits(case: &Case, dt: f64) -> Result<(), DriverError> {
     if case.end_time_ns * 1e-9 < dt {
         return Err(crate::case::CaseError::OutOfRange {
             field: "end_time_ns".into(),
@@ -283,6 +261,43 @@ fn first_step_fits(model: &mut ImpactModel, case: &Case) -> Result<(), DriverErr
         .into());
     }
     Ok(())
+}
+
+/// The particle's and the substrate's materials of an impact case (a substrate target),
+/// each loaded and checked to start below its melting point.
+pub(crate) fn impact_materials(case: &Case) -> Result<(Material, Material), DriverError> {
+    if case.target != Target::Substrate {
+        return Err(DriverError::TargetKind {
+            expected: "Substrate",
+        });
+    }
+    let p = &case.particle;
+    let s = &case.substrate;
+    let particle_material = load_material_for("particle.material", &p.material)?;
+    let substrate_material = load_material_for("substrate.material", &s.material)?;
+    for (field, t, m) in [
+        (
+            "particle.temperature_c",
+            p.temperature_c,
+            &particle_material,
+        ),
+        (
+            "substrate.temperature_c",
+            s.temperature_c,
+            &substrate_material,
+        ),
+    ] {
+        let tm = m.melting_temperature() - ZERO_CELSIUS_K;
+        if t >= tm {
+            return Err(crate::case::CaseError::OutOfRange {
+                field: field.into(),
+                value: t.to_string(),
+                allowed: format!("below the melting point of {}, {tm} °C", m.name),
+            }
+            .into());
+        }
+    }
+    Ok((particle_material, substrate_material))
 }
 
 /// The substrate's outer faces: as `substrate.boundary` asks, fixed in coupled mode, as the

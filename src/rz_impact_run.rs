@@ -12,13 +12,12 @@ use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd};
 use coldspray_mesh::{half_disk, write_vtu_quads};
 use serde::Serialize;
 
-use crate::case::{Case, CaseError, Target};
+use crate::case::{Case, CaseError};
 use crate::error::{DriverError, Guard};
 use crate::heat::{CoolingPlan, CoolingReport};
 use crate::impact::ModelEnergies;
-use crate::impact_setup::{heat_settings, outer_boundary};
+use crate::impact_setup::{end_time_fits, heat_settings, impact_materials, outer_boundary};
 use crate::impact_summary::{ImpactSummary, Outcome};
-use crate::materials::load_material_for;
 use crate::output::{ImpactRow, impact_history_csv};
 use crate::progress::Progress;
 use crate::run_state::{Checkpoint, ImpactTally, RunState};
@@ -110,37 +109,9 @@ impl RzImpactRun {
             }
             .into());
         }
-        if case.target != Target::Substrate {
-            return Err(DriverError::TargetKind {
-                expected: "Substrate",
-            });
-        }
+        let (particle_material, substrate_material) = impact_materials(case)?;
         let p = &case.particle;
         let s = &case.substrate;
-        let particle_material = load_material_for("particle.material", &p.material)?;
-        let substrate_material = load_material_for("substrate.material", &s.material)?;
-        for (field, t, m) in [
-            (
-                "particle.temperature_c",
-                p.temperature_c,
-                &particle_material,
-            ),
-            (
-                "substrate.temperature_c",
-                s.temperature_c,
-                &substrate_material,
-            ),
-        ] {
-            let tm = m.melting_temperature() - ZERO_CELSIUS_K;
-            if t >= tm {
-                return Err(CaseError::OutOfRange {
-                    field: field.into(),
-                    value: t.to_string(),
-                    allowed: format!("below the melting point of {}, {tm} °C", m.name),
-                }
-                .into());
-            }
-        }
         let dp = p.diameter_um * 1e-6;
         let h = dp / case.mesh.cells_per_diameter as f64;
         let particle = half_disk(0.5 * dp, h)?;
@@ -167,14 +138,7 @@ impl RzImpactRun {
         };
         let mut model = RzImpactModel::new(setup).map_err(setup_error)?;
         let (dt, _) = model.planned_step().map_err(setup_error)?;
-        if case.end_time_ns * 1e-9 < dt {
-            return Err(CaseError::OutOfRange {
-                field: "end_time_ns".into(),
-                value: case.end_time_ns.to_string(),
-                allowed: format!("at least one time step of this model, {:.4} ns", dt * 1e9),
-            }
-            .into());
-        }
+        end_time_fits(case, dt)?;
         Ok(RzImpactRun {
             case: case.clone(),
             model,
