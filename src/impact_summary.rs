@@ -1,15 +1,16 @@
 //! `summary.json` of an impact: the paper's results (crater, penetration, rebound,
 //! outcome, heat and melt) and the facts of the run, from the model and the loop's tally.
 
-use coldspray_material::ZERO_CELSIUS_K;
+use coldspray_material::{Material, ZERO_CELSIUS_K};
+use coldspray_thermal::MeltWatch;
 use serde::Serialize;
 
-use crate::case::ThermalMode;
+use crate::case::{Case, ThermalMode};
 use crate::error::DriverError;
 use crate::heat::{CoolingReport, HeatAccount};
 use crate::impact::ModelEnergies;
 use crate::impact_setup::ImpactRun;
-use crate::run_state::LoopState;
+use crate::run_state::{ImpactTally, LoopState};
 use crate::time_loop::RunStatus;
 
 /// How the impact ended.
@@ -137,6 +138,118 @@ pub struct ImpactSummary {
     pub threads: usize,
 }
 
+/// What an impact model (3D or r–z) gives its summary at the end of a run, beside the case,
+/// the materials and the loop's tally.
+pub(crate) struct ModelEnd<'a> {
+    /// How the run ended.
+    pub status: RunStatus,
+    /// Why it stopped, when it failed.
+    pub failure: Option<String>,
+    /// The cooling phase, when there was one.
+    pub cooling: Option<CoolingReport>,
+    /// Crater depth on the axis (m).
+    pub crater_depth: f64,
+    /// The particle's axial velocity (m/s).
+    pub rebound_velocity: f64,
+    /// Coupling points in contact.
+    pub contact: usize,
+    /// Fraction of the particle's volume below the original surface.
+    pub embedded_fraction: f64,
+    /// The melt record of the substrate.
+    pub melt: &'a MeltWatch,
+    /// µm³ per m³ of the model's volume, over the fraction of the body it holds.
+    pub volume_scale: f64,
+    /// The heat account.
+    pub heat: HeatAccount,
+    /// Largest equivalent plastic strain `[substrate, particle]`.
+    pub max_plastic_strain: [f64; 2],
+    /// The energy balance.
+    pub energies: ModelEnergies,
+    /// Model time at the end (s).
+    pub end_time: f64,
+    /// Substrate cells.
+    pub cells: usize,
+    /// Particle elements.
+    pub elements: usize,
+    /// Coupled steps.
+    pub cycles: u64,
+    /// Particle steps.
+    pub particle_cycles: u64,
+    /// Wall-clock time of the loop (s).
+    pub wall_s: f64,
+}
+
+/// `n × cycles / wall_s`, the items advanced per second of wall time (0 without one).
+fn per_second(n: usize, cycles: u64, wall_s: f64) -> f64 {
+    if wall_s > 0.0 {
+        n as f64 * cycles as f64 / wall_s
+    } else {
+        0.0
+    }
+}
+
+/// The summary of an impact run from its case, materials, loop tally and model end.
+pub(crate) fn impact_summary(
+    case: &Case,
+    particle_material: &Material,
+    substrate_material: &Material,
+    tally: &ImpactTally,
+    end: ModelEnd,
+) -> ImpactSummary {
+    let melt = end.melt;
+    let energies = end.energies;
+    ImpactSummary {
+        version: env!("CARGO_PKG_VERSION").into(),
+        case: case.name.clone(),
+        status: end.status,
+        failure: end.failure,
+        particle_material: particle_material.name.clone(),
+        substrate_material: substrate_material.name.clone(),
+        diameter_um: case.particle.diameter_um,
+        velocity_m_s: case.particle.velocity_m_s,
+        particle_temperature_c: case.particle.temperature_c,
+        substrate_temperature_c: case.substrate.temperature_c,
+        cells_per_diameter: case.mesh.cells_per_diameter,
+        crater_depth_um: end.crater_depth * 1e6,
+        max_penetration_um: tally.max_penetration * 1e6,
+        time_of_max_penetration_ns: tally.time_of_max_penetration * 1e9,
+        rebound_velocity_m_s: end.rebound_velocity,
+        outcome: Outcome::classify(
+            end.contact,
+            end.rebound_velocity,
+            case.particle.velocity_m_s,
+        ),
+        embedded_fraction: end.embedded_fraction,
+        contact_points_at_end: end.contact,
+        thermal_mode: case.thermal.mode,
+        substrate_melting_temperature_c: substrate_material.melting_temperature() - ZERO_CELSIUS_K,
+        max_substrate_temperature_c: tally.max_substrate_temperature.max(melt.max_temperature)
+            - ZERO_CELSIUS_K,
+        melted_volume_um3: melt.max_melted_volume * end.volume_scale,
+        melt_depth_um: melt.max_melt_depth * 1e6,
+        time_above_tm_ns: melt.time_above_tm() * 1e9,
+        time_above_tg_ns: melt.time_above_tg().map(|t| t * 1e9),
+        heat: end.heat,
+        cooling: end.cooling,
+        max_particle_temperature_c: tally.max_particle_temperature - ZERO_CELSIUS_K,
+        max_substrate_plastic_strain: end.max_plastic_strain[0],
+        max_particle_plastic_strain: end.max_plastic_strain[1],
+        max_leakage_fraction: tally.max_leakage,
+        energies,
+        energy_error: energies.error,
+        max_energy_error: tally.max_error.max(energies.error),
+        end_time_ns: end.end_time * 1e9,
+        cells: end.cells,
+        elements: end.elements,
+        cycles: end.cycles,
+        particle_cycles: end.particle_cycles,
+        wall_s: end.wall_s,
+        element_cycles_per_s: per_second(end.elements, end.particle_cycles, end.wall_s),
+        cell_cycles_per_s: per_second(end.cells, end.cycles, end.wall_s),
+        threads: rayon::current_num_threads(),
+    }
+}
+
 impl ImpactRun {
     /// The summary of the run as it stands, from the loop's accumulators.
     pub(crate) fn summary(
@@ -148,75 +261,41 @@ impl ImpactRun {
     ) -> Result<ImpactSummary, DriverError> {
         let energies = self.model.energies();
         let m = &self.model;
-        let v = m.particle_velocity();
-        let contact = m.last_coupling().active_points;
-        let outcome = Outcome::classify(contact, v[2], self.case.particle.velocity_m_s);
         let cells = m.substrate.grid().cell_count();
-        let elements = m.solid.element_count();
-        let cycles = m.cycle();
-        let particle_cycles = m.solid.cycle();
-        let wall_s = st.wall_s;
-        let per_s = |n: usize, cycles: u64| {
-            if wall_s > 0.0 {
-                n as f64 * cycles as f64 / wall_s
-            } else {
-                0.0
-            }
-        };
         let max_sub_eqps = {
             let mut e = vec![0.0; cells];
             m.substrate.plastic_strain_into(&mut e)?;
             e.iter().fold(0.0f64, |a, &b| a.max(b))
         };
-        Ok(ImpactSummary {
-            version: env!("CARGO_PKG_VERSION").into(),
-            case: self.case.name.clone(),
+        let end = ModelEnd {
             status,
             failure,
-            particle_material: self.particle_material.name.clone(),
-            substrate_material: self.substrate_material.name.clone(),
-            diameter_um: self.case.particle.diameter_um,
-            velocity_m_s: self.case.particle.velocity_m_s,
-            particle_temperature_c: self.case.particle.temperature_c,
-            substrate_temperature_c: self.case.substrate.temperature_c,
-            cells_per_diameter: self.case.mesh.cells_per_diameter,
-            crater_depth_um: m.crater_depth() * 1e6,
-            max_penetration_um: st.tally.max_penetration * 1e6,
-            time_of_max_penetration_ns: st.tally.time_of_max_penetration * 1e9,
-            rebound_velocity_m_s: v[2],
-            outcome,
-            embedded_fraction: m.embedded_fraction(),
-            contact_points_at_end: contact,
-            thermal_mode: self.case.thermal.mode,
-            substrate_melting_temperature_c: self.substrate_material.melting_temperature()
-                - ZERO_CELSIUS_K,
-            max_substrate_temperature_c: st
-                .tally
-                .max_substrate_temperature
-                .max(m.heat.melt().max_temperature)
-                - ZERO_CELSIUS_K,
-            melted_volume_um3: m.heat.melt().max_melted_volume * self.volume_scale(),
-            melt_depth_um: m.heat.melt().max_melt_depth * 1e6,
-            time_above_tm_ns: m.heat.melt().time_above_tm() * 1e9,
-            time_above_tg_ns: m.heat.melt().time_above_tg().map(|t| t * 1e9),
-            heat: m.heat.account(),
             cooling,
-            max_particle_temperature_c: st.tally.max_particle_temperature - ZERO_CELSIUS_K,
-            max_substrate_plastic_strain: max_sub_eqps,
-            max_particle_plastic_strain: m.solid.element_eqps().iter().fold(0.0, |a, &b| a.max(b)),
-            max_leakage_fraction: st.tally.max_leakage,
+            crater_depth: m.crater_depth(),
+            rebound_velocity: m.particle_velocity()[2],
+            contact: m.last_coupling().active_points,
+            embedded_fraction: m.embedded_fraction(),
+            melt: m.heat.melt(),
+            volume_scale: self.volume_scale(),
+            heat: m.heat.account(),
+            max_plastic_strain: [
+                max_sub_eqps,
+                m.solid.element_eqps().iter().fold(0.0, |a, &b| a.max(b)),
+            ],
             energies,
-            energy_error: energies.error,
-            max_energy_error: st.tally.max_error.max(energies.error),
-            end_time_ns: m.time() * 1e9,
+            end_time: m.time(),
             cells,
-            elements,
-            cycles,
-            particle_cycles,
-            wall_s,
-            element_cycles_per_s: per_s(elements, particle_cycles),
-            cell_cycles_per_s: per_s(cells, cycles),
-            threads: rayon::current_num_threads(),
-        })
+            elements: m.solid.element_count(),
+            cycles: m.cycle(),
+            particle_cycles: m.solid.cycle(),
+            wall_s: st.wall_s,
+        };
+        Ok(impact_summary(
+            &self.case,
+            &self.particle_material,
+            &self.substrate_material,
+            &st.tally,
+            end,
+        ))
     }
 }

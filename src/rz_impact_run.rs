@@ -17,7 +17,7 @@ use crate::error::{DriverError, Guard};
 use crate::heat::{CoolingPlan, CoolingReport};
 use crate::impact::ModelEnergies;
 use crate::impact_setup::{end_time_fits, heat_settings, impact_materials, outer_boundary};
-use crate::impact_summary::{ImpactSummary, Outcome};
+use crate::impact_summary::{ImpactSummary, ModelEnd, impact_summary};
 use crate::output::{ImpactRow, impact_history_csv};
 use crate::progress::Progress;
 use crate::run_state::{Checkpoint, ImpactTally, RunState};
@@ -217,71 +217,37 @@ impl RzImpactRun {
         cooling: Option<CoolingReport>,
     ) -> RzImpactSummary {
         let m = &self.model;
-        let energies = m.energies();
-        let v = m.particle_velocity();
-        let contact = m.last_coupling().active_points;
-        let cells = m.substrate.grid().cell_count();
-        let elements = m.solid.element_count();
-        let (cycles, particle_cycles, wall_s) = (m.cycle(), m.solid.cycle(), st.wall_s);
-        let per_s = |n: usize, cycles: u64| {
-            if wall_s > 0.0 {
-                n as f64 * cycles as f64 / wall_s
-            } else {
-                0.0
-            }
-        };
         let max = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b));
-        let melt = m.melt();
-        let impact = ImpactSummary {
-            version: env!("CARGO_PKG_VERSION").into(),
-            case: self.case.name.clone(),
+        let end = ModelEnd {
             status,
             failure,
-            particle_material: self.particle_material.name.clone(),
-            substrate_material: self.substrate_material.name.clone(),
-            diameter_um: self.case.particle.diameter_um,
-            velocity_m_s: self.case.particle.velocity_m_s,
-            particle_temperature_c: self.case.particle.temperature_c,
-            substrate_temperature_c: self.case.substrate.temperature_c,
-            cells_per_diameter: self.case.mesh.cells_per_diameter,
-            crater_depth_um: m.crater_depth() * 1e6,
-            max_penetration_um: st.tally.max_penetration * 1e6,
-            time_of_max_penetration_ns: st.tally.time_of_max_penetration * 1e9,
-            rebound_velocity_m_s: v,
-            outcome: Outcome::classify(contact, v, self.case.particle.velocity_m_s),
-            embedded_fraction: m.embedded_fraction(),
-            contact_points_at_end: contact,
-            thermal_mode: self.case.thermal.mode,
-            substrate_melting_temperature_c: self.substrate_material.melting_temperature()
-                - ZERO_CELSIUS_K,
-            max_substrate_temperature_c: st
-                .tally
-                .max_substrate_temperature
-                .max(melt.max_temperature)
-                - ZERO_CELSIUS_K,
-            melted_volume_um3: melt.max_melted_volume * 1e18,
-            melt_depth_um: melt.max_melt_depth * 1e6,
-            time_above_tm_ns: melt.time_above_tm() * 1e9,
-            time_above_tg_ns: melt.time_above_tg().map(|t| t * 1e9),
-            heat: m.heat_account(),
             cooling,
-            max_particle_temperature_c: st.tally.max_particle_temperature - ZERO_CELSIUS_K,
-            max_substrate_plastic_strain: max(&m.substrate_plastic_strain()),
-            max_particle_plastic_strain: max(m.solid.element_eqps()),
-            max_leakage_fraction: st.tally.max_leakage,
-            energies,
-            energy_error: energies.error,
-            max_energy_error: st.tally.max_error.max(energies.error),
-            end_time_ns: m.time() * 1e9,
-            cells,
-            elements,
-            cycles,
-            particle_cycles,
-            wall_s,
-            element_cycles_per_s: per_s(elements, particle_cycles),
-            cell_cycles_per_s: per_s(cells, cycles),
-            threads: rayon::current_num_threads(),
+            crater_depth: m.crater_depth(),
+            rebound_velocity: m.particle_velocity(),
+            contact: m.last_coupling().active_points,
+            embedded_fraction: m.embedded_fraction(),
+            melt: m.melt(),
+            volume_scale: 1e18,
+            heat: m.heat_account(),
+            max_plastic_strain: [
+                max(&m.substrate_plastic_strain()),
+                max(m.solid.element_eqps()),
+            ],
+            energies: m.energies(),
+            end_time: m.time(),
+            cells: m.substrate.grid().cell_count(),
+            elements: m.solid.element_count(),
+            cycles: m.cycle(),
+            particle_cycles: m.solid.cycle(),
+            wall_s: st.wall_s,
         };
+        let impact = impact_summary(
+            &self.case,
+            &self.particle_material,
+            &self.substrate_material,
+            &st.tally,
+            end,
+        );
         RzImpactSummary {
             model: "axisymmetric",
             impact,
