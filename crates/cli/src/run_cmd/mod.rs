@@ -3,6 +3,7 @@
 //! runner is a sub-module.
 
 mod impact;
+mod impact_text;
 mod rod;
 mod rz_impact;
 

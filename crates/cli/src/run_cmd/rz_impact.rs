@@ -8,8 +8,8 @@ use std::path::Path;
 use anyhow::Result;
 use coldspray::case::Case;
 use coldspray::rz_impact_run::{RzImpactRun, RzLoopState, run_rz_impact_with};
-use tracing::info;
 
+use super::impact_text::{CheckReport, log_built, print_check};
 use crate::folders;
 use crate::pictures;
 use crate::progress::{self, with_bar};
@@ -21,12 +21,12 @@ pub fn run(case: &Case, out: &Path, checkpoint_every: Option<f64>) -> Result<()>
     let mut model = RzImpactRun::build(case)?;
     folders::create_with_case(out, case)?;
     let facts = model.info()?;
-    info!(
-        cells = facts.cells,
-        elements = facts.elements,
-        dt_ns = facts.time_step_ns,
-        steps = facts.estimated_steps,
-        "axisymmetric model built"
+    log_built(
+        facts.cells,
+        facts.elements,
+        facts.time_step_ns,
+        facts.estimated_steps,
+        "axisymmetric model built",
     );
     drive(model, out, checkpoint_every, None)
 }
@@ -50,32 +50,21 @@ pub fn drive(
 pub fn check(case: &Case) -> Result<()> {
     let mut model = RzImpactRun::build(case)?;
     let i = model.info()?;
-    println!("case {} is valid", case.name);
-    println!(
-        "  particle        {} µm {} sphere at {} m/s, axisymmetric (r–z) model",
-        case.particle.diameter_um, model.particle_material.name, case.particle.velocity_m_s,
-    );
-    println!("  substrate       {}", model.substrate_material.name);
-    println!(
-        "  grid            {} × {} = {} r–z cells, refined size {:.3} µm",
-        i.grid[0], i.grid[1], i.cells, i.cell_size_um
-    );
-    println!(
-        "  particle        {} ring elements, {} nodes",
-        i.elements, i.nodes
-    );
-    println!("  coupling points {}", i.coupling_points);
-    match case.solver.subcycling {
-        coldspray::case::Subcycling::Auto => println!(
-            "  time step       {:.4} ns substrate, {:.4} ns particle × {} substeps (cfl {}, subcycling auto)",
-            i.time_step_ns, i.particle_step_ns, i.substeps, case.solver.cfl
-        ),
-        coldspray::case::Subcycling::Off => println!(
-            "  time step       {:.4} ns, one for both (cfl {}, subcycling off)",
-            i.time_step_ns, case.solver.cfl
-        ),
-    }
-    println!("  steps to end    about {}", i.estimated_steps);
-    println!("  memory          {:.1} MB", i.memory_mb);
+    let report = CheckReport {
+        model: "axisymmetric (r–z)",
+        particle_material: &model.particle_material.name,
+        substrate_material: &model.substrate_material.name,
+        grid: format!("{} × {} = {} r–z cells", i.grid[0], i.grid[1], i.cells),
+        cell_size_um: i.cell_size_um,
+        elements: format!("{} ring elements", i.elements),
+        nodes: i.nodes,
+        coupling_points: i.coupling_points,
+        time_step_ns: i.time_step_ns,
+        particle_step_ns: i.particle_step_ns,
+        substeps: i.substeps,
+        estimated_steps: i.estimated_steps,
+        memory_mb: i.memory_mb,
+    };
+    print_check(case, &report);
     Ok(())
 }
