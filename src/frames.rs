@@ -34,34 +34,13 @@ pub(crate) fn write_solid_frame(
         &dir.join(&file),
         solid.positions(),
         solid.connectivity(),
-        &[
-            NamedField {
-                name: "displacement_m",
-                field: Field::Vector(&displacement),
-            },
-            NamedField {
-                name: "velocity_m_s",
-                field: Field::Vector(solid.velocities()),
-            },
-        ],
-        &[
-            NamedField {
-                name: "equivalent_plastic_strain",
-                field: Field::Scalar(solid.element_eqps()),
-            },
-            NamedField {
-                name: "temperature_c",
-                field: Field::Scalar(&temperature_c),
-            },
-            NamedField {
-                name: "von_mises_pa",
-                field: Field::Scalar(&solid.von_mises()),
-            },
-            NamedField {
-                name: "pressure_pa",
-                field: Field::Scalar(&solid.pressures()),
-            },
-        ],
+        &solid_node_fields(&displacement, solid.velocities()),
+        &solid_element_fields(
+            solid.element_eqps(),
+            &temperature_c,
+            &solid.von_mises(),
+            &solid.pressures(),
+        ),
     )?;
     push(dir, stem, time, file, series)
 }
@@ -86,33 +65,95 @@ pub(crate) fn write_grid_frame(
     write_vtr(
         &dir.join(&file),
         euler.grid(),
-        &[NamedField {
-            name: "velocity_m_s",
-            field: Field::Vector(euler.velocities()),
-        }],
-        &[
-            NamedField {
-                name: "volume_fraction",
-                field: Field::Scalar(euler.material_fraction()),
-            },
-            NamedField {
-                name: "equivalent_plastic_strain",
-                field: Field::Scalar(&eqps),
-            },
-            NamedField {
-                name: "temperature_c",
-                field: Field::Scalar(&temperature_c),
-            },
-        ],
+        &grid_node_fields(euler.velocities()),
+        &grid_cell_fields(euler.material_fraction(), &eqps, &temperature_c),
     )?;
     push(dir, stem, time, file, series)
 }
 
-fn celsius(kelvin: &[f64]) -> Vec<f64> {
+/// The node fields of a solid frame: displacement (m) and velocity (m/s).
+pub(crate) fn solid_node_fields<'a>(
+    displacement: &'a [[f64; 3]],
+    velocity: &'a [[f64; 3]],
+) -> [NamedField<'a>; 2] {
+    [
+        NamedField {
+            name: "displacement_m",
+            field: Field::Vector(displacement),
+        },
+        NamedField {
+            name: "velocity_m_s",
+            field: Field::Vector(velocity),
+        },
+    ]
+}
+
+/// The element fields of a solid frame: equivalent plastic strain, temperature (°C), von
+/// Mises stress and pressure (Pa).
+pub(crate) fn solid_element_fields<'a>(
+    eqps: &'a [f64],
+    temperature_c: &'a [f64],
+    von_mises: &'a [f64],
+    pressure: &'a [f64],
+) -> [NamedField<'a>; 4] {
+    [
+        NamedField {
+            name: "equivalent_plastic_strain",
+            field: Field::Scalar(eqps),
+        },
+        NamedField {
+            name: "temperature_c",
+            field: Field::Scalar(temperature_c),
+        },
+        NamedField {
+            name: "von_mises_pa",
+            field: Field::Scalar(von_mises),
+        },
+        NamedField {
+            name: "pressure_pa",
+            field: Field::Scalar(pressure),
+        },
+    ]
+}
+
+/// The node field of a grid frame: velocity (m/s).
+pub(crate) fn grid_node_fields(velocity: &[[f64; 3]]) -> [NamedField<'_>; 1] {
+    [NamedField {
+        name: "velocity_m_s",
+        field: Field::Vector(velocity),
+    }]
+}
+
+/// The cell fields of a grid frame: material volume fraction, equivalent plastic strain
+/// and temperature (°C, NaN in void).
+pub(crate) fn grid_cell_fields<'a>(
+    volume_fraction: &'a [f64],
+    eqps: &'a [f64],
+    temperature_c: &'a [f64],
+) -> [NamedField<'a>; 3] {
+    [
+        NamedField {
+            name: "volume_fraction",
+            field: Field::Scalar(volume_fraction),
+        },
+        NamedField {
+            name: "equivalent_plastic_strain",
+            field: Field::Scalar(eqps),
+        },
+        NamedField {
+            name: "temperature_c",
+            field: Field::Scalar(temperature_c),
+        },
+    ]
+}
+
+/// Kelvin to degrees Celsius.
+pub(crate) fn celsius(kelvin: &[f64]) -> Vec<f64> {
     kelvin.iter().map(|t| t - ZERO_CELSIUS_K).collect()
 }
 
-fn push(
+/// Add frame `file` at `time` (s) to the series and rewrite `{stem}.pvd` in `dir`.
+pub(crate) fn push(
     dir: &Path,
     stem: &str,
     time: f64,

@@ -8,12 +8,15 @@ use std::path::Path;
 use coldspray_euler::Boundary;
 use coldspray_euler::rz::RzBoundaries;
 use coldspray_material::{Material, ZERO_CELSIUS_K};
-use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd};
+use coldspray_mesh::vtk::PvdEntry;
 use coldspray_mesh::{half_disk, write_vtu_quads};
 use serde::Serialize;
 
 use crate::case::{Case, CaseError};
 use crate::error::{DriverError, Guard};
+use crate::frames::{
+    celsius, grid_cell_fields, grid_node_fields, push, solid_element_fields, solid_node_fields,
+};
 use crate::heat::{CoolingPlan, CoolingReport};
 use crate::impact::ModelEnergies;
 use crate::impact_setup::{end_time_fits, heat_settings, impact_materials, outer_boundary};
@@ -267,7 +270,6 @@ impl RzImpactRun {
         let [particle, substrate] = frames;
         let plane =
             |v: &[[f64; 2]]| -> Vec<[f64; 3]> { v.iter().map(|v| [v[0], v[1], 0.0]).collect() };
-        let celsius = |t: &[f64]| -> Vec<f64> { t.iter().map(|t| t - ZERO_CELSIUS_K).collect() };
         let displacement: Vec<[f64; 3]> = m
             .solid
             .positions()
@@ -282,34 +284,13 @@ impl RzImpactRun {
             &dir.join(&file),
             m.solid.positions(),
             m.connectivity(),
-            &[
-                NamedField {
-                    name: "displacement_m",
-                    field: Field::Vector(&displacement),
-                },
-                NamedField {
-                    name: "velocity_m_s",
-                    field: Field::Vector(&plane(m.solid.velocities())),
-                },
-            ],
-            &[
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(m.solid.element_eqps()),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&celsius(m.solid.element_temperatures())),
-                },
-                NamedField {
-                    name: "von_mises_pa",
-                    field: Field::Scalar(&von_mises),
-                },
-                NamedField {
-                    name: "pressure_pa",
-                    field: Field::Scalar(&m.solid.pressures()),
-                },
-            ],
+            &solid_node_fields(&displacement, &plane(m.solid.velocities())),
+            &solid_element_fields(
+                m.solid.element_eqps(),
+                &celsius(m.solid.element_temperatures()),
+                &von_mises,
+                &m.solid.pressures(),
+            ),
         )?;
         push(dir, "particle", time, file, particle)?;
 
@@ -349,46 +330,14 @@ impl RzImpactRun {
             &dir.join(&file),
             &points,
             &quads,
-            &[NamedField {
-                name: "velocity_m_s",
-                field: Field::Vector(&plane(m.substrate.velocities())),
-            }],
-            &[
-                NamedField {
-                    name: "volume_fraction",
-                    field: Field::Scalar(&phi),
-                },
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(&m.substrate_plastic_strain()),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&temperature),
-                },
-            ],
+            &grid_node_fields(&plane(m.substrate.velocities())),
+            &grid_cell_fields(&phi, &m.substrate_plastic_strain(), &temperature),
         )?;
         push(dir, "substrate", time, file, substrate)
     }
 }
 
 /// Add `file` at `time` (s) to the series `stem` and rewrite its `.pvd`.
-fn push(
-    dir: &Path,
-    stem: &str,
-    time: f64,
-    file: String,
-    series: &mut Vec<PvdEntry>,
-) -> Result<(), DriverError> {
-    series.push(PvdEntry {
-        time,
-        part: 0,
-        file,
-    });
-    write_pvd(&dir.join(format!("{stem}.pvd")), series)?;
-    Ok(())
-}
-
 /// A set-up failure of the r–z model as a driver error.
 fn setup_error(e: RzImpactError) -> DriverError {
     DriverError::RzModel(Box::new(e))
