@@ -9,6 +9,7 @@ use coldspray_mesh::vtk::PvdEntry;
 
 use crate::error::{DriverError, Guard};
 use crate::heat::CoolingPlan;
+use crate::impact_loop::{collapse_guard, energy_guard, take_due_sections};
 use crate::output::impact_history_csv;
 use crate::progress::Progress;
 pub use crate::run_state::{ImpactTally, LoopState};
@@ -47,18 +48,7 @@ pub struct RunOptions {
 impl LoopState {
     /// The loop state at the start of a run.
     pub fn start(run: &ImpactRun) -> LoopState {
-        LoopState::new(ImpactTally {
-            max_error: 0.0,
-            max_penetration: f64::NEG_INFINITY,
-            time_of_max_penetration: 0.0,
-            max_substrate_temperature: run.max_substrate_temperature(),
-            max_particle_temperature: f64::NEG_INFINITY,
-            max_leakage: 0.0,
-            dt: 0.0,
-            first_dt: 0.0,
-            particle_dt: 0.0,
-            first_particle_dt: 0.0,
-        })
+        LoopState::new(ImpactTally::start(run.max_substrate_temperature()))
     }
 }
 
@@ -162,17 +152,15 @@ impl Simulation for ImpactLoop {
     /// The sections that are due and the deepest penetration, every step.
     fn begin_step(&mut self, end: f64, tally: &mut ImpactTally) -> Result<bool, DriverError> {
         let t = self.run.model.time();
-        while self.next_section < self.section_times.len()
-            && t >= self.section_times[self.next_section] * 1e-9 * (1.0 - 1e-12)
-        {
-            self.sections.push(self.run.section()?);
-            self.next_section += 1;
-        }
-        let pen = self.run.model.particle_penetration();
-        if pen > tally.max_penetration {
-            tally.max_penetration = pen;
-            tally.time_of_max_penetration = t;
-        }
+        let run = &self.run;
+        take_due_sections(
+            t,
+            &self.section_times,
+            &mut self.next_section,
+            &mut self.sections,
+            || run.section(),
+        )?;
+        tally.note_penetration(self.run.model.particle_penetration(), t);
         Ok(at_end(t, end))
     }
 
@@ -180,19 +168,15 @@ impl Simulation for ImpactLoop {
     /// leakage, melt depth.
     fn record(&mut self, tally: &mut ImpactTally) -> Result<ImpactRow, DriverError> {
         let run = &mut self.run;
-        tally.max_substrate_temperature = tally
-            .max_substrate_temperature
-            .max(run.max_substrate_temperature());
-        tally.max_particle_temperature = run
-            .model
-            .solid
-            .element_temperatures()
-            .iter()
-            .fold(tally.max_particle_temperature, |a, &b| a.max(b));
+        let substrate_temperature = run.max_substrate_temperature();
         let e = run.model.energies();
-        tally.max_error = tally.max_error.max(e.error);
         let leakage = run.model.leakage_fraction();
-        tally.max_leakage = tally.max_leakage.max(leakage);
+        tally.note_output(
+            substrate_temperature,
+            run.model.solid.element_temperatures(),
+            e.error,
+            leakage,
+        );
         let m = &mut run.model;
         if let Err(e) = m.heat.melt_depth_now(&m.substrate) {
             return Err(self.impact_error(e.into()));
@@ -226,12 +210,7 @@ impl Simulation for ImpactLoop {
             Ok(step) => step,
             Err(source) => return Err(self.impact_error(source)),
         };
-        tally.dt = step.dt;
-        tally.particle_dt = step.particle_dt;
-        if tally.first_dt == 0.0 {
-            tally.first_dt = step.dt;
-            tally.first_particle_dt = step.particle_dt;
-        }
+        tally.note_step(step.dt, step.particle_dt);
         Ok(step.dt)
     }
 
@@ -289,20 +268,6 @@ impl Simulation for ImpactLoop {
     }
 }
 
-/// The energy balance error must be finite and within `limit`.
-fn energy_guard(error: f64, limit: f64) -> Result<(), Guard> {
-    if !error.is_finite() {
-        return Err(Guard::NonFinite {
-            what: "the energy balance",
-            place: "the model".into(),
-        });
-    }
-    if error > limit {
-        return Err(Guard::EnergyBalance { error, limit });
-    }
-    Ok(())
-}
-
 /// Finite particle positions and velocities and substrate node velocities; the error
 /// names the first node that is not.
 fn finite_guard(run: &ImpactRun) -> Result<(), Guard> {
@@ -333,36 +298,18 @@ fn finite_guard(run: &ImpactRun) -> Result<(), Guard> {
 fn step_guards(run: &ImpactRun, st: &ImpactTally) -> Result<(), Guard> {
     finite_guard(run)?;
     let m = &run.model;
-    let fraction = run.case.solver.min_dt_fraction;
-    let particle = st.particle_dt < fraction * st.first_particle_dt;
-    if particle || st.dt < fraction * st.first_dt {
-        // Where the step is smallest: the particle element or the substrate cell.
-        let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
-            (0, f64::INFINITY),
-            |a, (i, &d)| if d < a.1 { (i, d) } else { a },
-        );
-        let sub = m.substrate.last_stable_step();
-        let place = if particle || run.case.solver.cfl * dt_e <= sub.dt {
-            format!("particle element {e}")
-        } else {
-            let [nx, ny, _] = m.substrate.grid().cells();
-            let c = sub.cell;
+    let [nx, ny, _] = m.substrate.grid().cells();
+    collapse_guard(
+        st,
+        run.case.solver.min_dt_fraction,
+        run.case.solver.cfl,
+        m.solid.element_stable_steps(),
+        m.substrate.last_stable_step(),
+        |c| {
             let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
             format!("substrate cell {c} (i, j, k = {i}, {j}, {k})")
-        };
-        let (dt, first) = if particle {
-            (st.particle_dt, st.first_particle_dt)
-        } else {
-            (st.dt, st.first_dt)
-        };
-        return Err(Guard::TimeStepCollapse {
-            dt,
-            first,
-            fraction,
-            place,
-        });
-    }
-    Ok(())
+        },
+    )
 }
 
 #[cfg(test)]

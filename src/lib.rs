@@ -20,6 +20,7 @@ mod frames;
 pub mod heat;
 mod heat_book;
 pub mod impact;
+mod impact_loop;
 pub mod impact_run;
 pub mod impact_setup;
 pub mod impact_summary;

@@ -19,6 +19,7 @@ use crate::frames::{
 };
 use crate::heat::{CoolingPlan, CoolingReport};
 use crate::impact::ModelEnergies;
+use crate::impact_loop::{collapse_guard, energy_guard, take_due_sections};
 use crate::impact_setup::{end_time_fits, heat_settings, impact_materials, outer_boundary};
 use crate::impact_summary::{ImpactSummary, ModelEnd, impact_summary};
 use crate::output::{ImpactRow, impact_history_csv};
@@ -387,53 +388,36 @@ impl Simulation for RzImpactLoop {
     }
 
     fn start_tally(&self) -> ImpactTally {
-        ImpactTally {
-            max_error: 0.0,
-            max_penetration: f64::NEG_INFINITY,
-            time_of_max_penetration: 0.0,
-            max_substrate_temperature: self.run.model.max_substrate_temperature(),
-            max_particle_temperature: f64::NEG_INFINITY,
-            max_leakage: 0.0,
-            dt: 0.0,
-            first_dt: 0.0,
-            particle_dt: 0.0,
-            first_particle_dt: 0.0,
-        }
+        ImpactTally::start(self.run.model.max_substrate_temperature())
     }
 
     /// The sections that are due and the deepest penetration, every step.
     fn begin_step(&mut self, end: f64, tally: &mut ImpactTally) -> Result<bool, DriverError> {
         let t = self.run.model.time();
-        while self.next_section < self.section_times.len()
-            && t >= self.section_times[self.next_section] * 1e-9 * (1.0 - 1e-12)
-        {
-            self.sections.push(self.run.section());
-            self.next_section += 1;
-        }
-        let m = &self.run.model;
-        let pen = m.particle_penetration();
-        if pen > tally.max_penetration {
-            tally.max_penetration = pen;
-            tally.time_of_max_penetration = t;
-        }
+        let run = &self.run;
+        take_due_sections(
+            t,
+            &self.section_times,
+            &mut self.next_section,
+            &mut self.sections,
+            || Ok(run.section()),
+        )?;
+        tally.note_penetration(self.run.model.particle_penetration(), t);
         Ok(at_end(t, end))
     }
 
     /// The row, and the extremes kept at the output times.
     fn record(&mut self, tally: &mut ImpactTally) -> Result<ImpactRow, DriverError> {
         let m = &mut self.run.model;
-        tally.max_substrate_temperature = tally
-            .max_substrate_temperature
-            .max(m.max_substrate_temperature());
-        tally.max_particle_temperature = m
-            .solid
-            .element_temperatures()
-            .iter()
-            .fold(tally.max_particle_temperature, |a, &b| a.max(b));
+        let substrate_temperature = m.max_substrate_temperature();
         let e = m.energies();
-        tally.max_error = tally.max_error.max(e.error);
         let leakage = m.leakage_fraction();
-        tally.max_leakage = tally.max_leakage.max(leakage);
+        tally.note_output(
+            substrate_temperature,
+            m.solid.element_temperatures(),
+            e.error,
+            leakage,
+        );
         let melted = m.melted_volume_now();
         if let Err(source) = m.melt_depth_now() {
             return Err(self.step_error(source));
@@ -444,17 +428,7 @@ impl Simulation for RzImpactLoop {
 
     fn check_output(&self, row: &ImpactRow) -> Result<(), Guard> {
         finite_guard(&self.run.model)?;
-        let (error, limit) = (row.energy_error, self.run.case.solver.max_energy_error);
-        if !error.is_finite() {
-            return Err(Guard::NonFinite {
-                what: "the energy balance",
-                place: "the model".into(),
-            });
-        }
-        if error > limit {
-            return Err(Guard::EnergyBalance { error, limit });
-        }
-        Ok(())
+        energy_guard(row.energy_error, self.run.case.solver.max_energy_error)
     }
 
     fn write_frames(
@@ -476,12 +450,7 @@ impl Simulation for RzImpactLoop {
             Ok(step) => step,
             Err(source) => return Err(self.step_error(source)),
         };
-        tally.dt = step.dt;
-        tally.particle_dt = step.particle_dt;
-        if tally.first_dt == 0.0 {
-            tally.first_dt = step.dt;
-            tally.first_particle_dt = step.particle_dt;
-        }
+        tally.note_step(step.dt, step.particle_dt);
         Ok(step.dt)
     }
 
@@ -489,34 +458,15 @@ impl Simulation for RzImpactLoop {
     fn check_step(&self, tally: &ImpactTally) -> Result<(), Guard> {
         let m = &self.run.model;
         finite_guard(m)?;
-        let fraction = self.run.case.solver.min_dt_fraction;
-        let particle = tally.particle_dt < fraction * tally.first_particle_dt;
-        if particle || tally.dt < fraction * tally.first_dt {
-            let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
-                (0, f64::INFINITY),
-                |a, (i, &d)| if d < a.1 { (i, d) } else { a },
-            );
-            let sub = m.substrate.last_stable_step();
-            let place = if particle || self.run.case.solver.cfl * dt_e <= sub.dt {
-                format!("particle element {e}")
-            } else {
-                let nr = m.substrate.grid().cells()[0];
-                let c = sub.cell;
-                format!("substrate cell {c} (i, k = {}, {})", c % nr, c / nr)
-            };
-            let (dt, first) = if particle {
-                (tally.particle_dt, tally.first_particle_dt)
-            } else {
-                (tally.dt, tally.first_dt)
-            };
-            return Err(Guard::TimeStepCollapse {
-                dt,
-                first,
-                fraction,
-                place,
-            });
-        }
-        Ok(())
+        let nr = m.substrate.grid().cells()[0];
+        collapse_guard(
+            tally,
+            self.run.case.solver.min_dt_fraction,
+            self.run.case.solver.cfl,
+            m.solid.element_stable_steps(),
+            m.substrate.last_stable_step(),
+            |c| format!("substrate cell {c} (i, k = {}, {})", c % nr, c / nr),
+        )
     }
 
     /// The r–z checkpoint ([`RzImpactRun::checkpoint_bytes`]), taken after the outputs of
