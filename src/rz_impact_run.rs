@@ -8,17 +8,20 @@ use std::path::Path;
 use coldspray_euler::Boundary;
 use coldspray_euler::rz::RzBoundaries;
 use coldspray_material::{Material, ZERO_CELSIUS_K};
-use coldspray_mesh::vtk::{Field, NamedField, PvdEntry, write_pvd};
+use coldspray_mesh::vtk::PvdEntry;
 use coldspray_mesh::{half_disk, write_vtu_quads};
 use serde::Serialize;
 
-use crate::case::{Case, CaseError, Target};
+use crate::case::{Case, CaseError};
 use crate::error::{DriverError, Guard};
+use crate::frames::{
+    celsius, grid_cell_fields, grid_node_fields, push, solid_element_fields, solid_node_fields,
+};
 use crate::heat::{CoolingPlan, CoolingReport};
 use crate::impact::ModelEnergies;
-use crate::impact_setup::{heat_settings, outer_boundary};
-use crate::impact_summary::{ImpactSummary, Outcome};
-use crate::materials::load_material_for;
+use crate::impact_loop::{collapse_guard, energy_guard, take_due_sections};
+use crate::impact_setup::{end_time_fits, heat_settings, impact_materials, outer_boundary};
+use crate::impact_summary::{ImpactSummary, ModelEnd, impact_summary};
 use crate::output::{ImpactRow, impact_history_csv};
 use crate::progress::Progress;
 use crate::run_state::{Checkpoint, ImpactTally, RunState};
@@ -110,37 +113,9 @@ impl RzImpactRun {
             }
             .into());
         }
-        if case.target != Target::Substrate {
-            return Err(DriverError::TargetKind {
-                expected: "Substrate",
-            });
-        }
+        let (particle_material, substrate_material) = impact_materials(case)?;
         let p = &case.particle;
         let s = &case.substrate;
-        let particle_material = load_material_for("particle.material", &p.material)?;
-        let substrate_material = load_material_for("substrate.material", &s.material)?;
-        for (field, t, m) in [
-            (
-                "particle.temperature_c",
-                p.temperature_c,
-                &particle_material,
-            ),
-            (
-                "substrate.temperature_c",
-                s.temperature_c,
-                &substrate_material,
-            ),
-        ] {
-            let tm = m.melting_temperature() - ZERO_CELSIUS_K;
-            if t >= tm {
-                return Err(CaseError::OutOfRange {
-                    field: field.into(),
-                    value: t.to_string(),
-                    allowed: format!("below the melting point of {}, {tm} °C", m.name),
-                }
-                .into());
-            }
-        }
         let dp = p.diameter_um * 1e-6;
         let h = dp / case.mesh.cells_per_diameter as f64;
         let particle = half_disk(0.5 * dp, h)?;
@@ -167,14 +142,7 @@ impl RzImpactRun {
         };
         let mut model = RzImpactModel::new(setup).map_err(setup_error)?;
         let (dt, _) = model.planned_step().map_err(setup_error)?;
-        if case.end_time_ns * 1e-9 < dt {
-            return Err(CaseError::OutOfRange {
-                field: "end_time_ns".into(),
-                value: case.end_time_ns.to_string(),
-                allowed: format!("at least one time step of this model, {:.4} ns", dt * 1e9),
-            }
-            .into());
-        }
+        end_time_fits(case, dt)?;
         Ok(RzImpactRun {
             case: case.clone(),
             model,
@@ -253,71 +221,37 @@ impl RzImpactRun {
         cooling: Option<CoolingReport>,
     ) -> RzImpactSummary {
         let m = &self.model;
-        let energies = m.energies();
-        let v = m.particle_velocity();
-        let contact = m.last_coupling().active_points;
-        let cells = m.substrate.grid().cell_count();
-        let elements = m.solid.element_count();
-        let (cycles, particle_cycles, wall_s) = (m.cycle(), m.solid.cycle(), st.wall_s);
-        let per_s = |n: usize, cycles: u64| {
-            if wall_s > 0.0 {
-                n as f64 * cycles as f64 / wall_s
-            } else {
-                0.0
-            }
-        };
         let max = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b));
-        let melt = m.melt();
-        let impact = ImpactSummary {
-            version: env!("CARGO_PKG_VERSION").into(),
-            case: self.case.name.clone(),
+        let end = ModelEnd {
             status,
             failure,
-            particle_material: self.particle_material.name.clone(),
-            substrate_material: self.substrate_material.name.clone(),
-            diameter_um: self.case.particle.diameter_um,
-            velocity_m_s: self.case.particle.velocity_m_s,
-            particle_temperature_c: self.case.particle.temperature_c,
-            substrate_temperature_c: self.case.substrate.temperature_c,
-            cells_per_diameter: self.case.mesh.cells_per_diameter,
-            crater_depth_um: m.crater_depth() * 1e6,
-            max_penetration_um: st.tally.max_penetration * 1e6,
-            time_of_max_penetration_ns: st.tally.time_of_max_penetration * 1e9,
-            rebound_velocity_m_s: v,
-            outcome: Outcome::classify(contact, v, self.case.particle.velocity_m_s),
-            embedded_fraction: m.embedded_fraction(),
-            contact_points_at_end: contact,
-            thermal_mode: self.case.thermal.mode,
-            substrate_melting_temperature_c: self.substrate_material.melting_temperature()
-                - ZERO_CELSIUS_K,
-            max_substrate_temperature_c: st
-                .tally
-                .max_substrate_temperature
-                .max(melt.max_temperature)
-                - ZERO_CELSIUS_K,
-            melted_volume_um3: melt.max_melted_volume * 1e18,
-            melt_depth_um: melt.max_melt_depth * 1e6,
-            time_above_tm_ns: melt.time_above_tm() * 1e9,
-            time_above_tg_ns: melt.time_above_tg().map(|t| t * 1e9),
-            heat: m.heat_account(),
             cooling,
-            max_particle_temperature_c: st.tally.max_particle_temperature - ZERO_CELSIUS_K,
-            max_substrate_plastic_strain: max(&m.substrate_plastic_strain()),
-            max_particle_plastic_strain: max(m.solid.element_eqps()),
-            max_leakage_fraction: st.tally.max_leakage,
-            energies,
-            energy_error: energies.error,
-            max_energy_error: st.tally.max_error.max(energies.error),
-            end_time_ns: m.time() * 1e9,
-            cells,
-            elements,
-            cycles,
-            particle_cycles,
-            wall_s,
-            element_cycles_per_s: per_s(elements, particle_cycles),
-            cell_cycles_per_s: per_s(cells, cycles),
-            threads: rayon::current_num_threads(),
+            crater_depth: m.crater_depth(),
+            rebound_velocity: m.particle_velocity(),
+            contact: m.last_coupling().active_points,
+            embedded_fraction: m.embedded_fraction(),
+            melt: m.melt(),
+            volume_scale: 1e18,
+            heat: m.heat_account(),
+            max_plastic_strain: [
+                max(&m.substrate_plastic_strain()),
+                max(m.solid.element_eqps()),
+            ],
+            energies: m.energies(),
+            end_time: m.time(),
+            cells: m.substrate.grid().cell_count(),
+            elements: m.solid.element_count(),
+            cycles: m.cycle(),
+            particle_cycles: m.solid.cycle(),
+            wall_s: st.wall_s,
         };
+        let impact = impact_summary(
+            &self.case,
+            &self.particle_material,
+            &self.substrate_material,
+            &st.tally,
+            end,
+        );
         RzImpactSummary {
             model: "axisymmetric",
             impact,
@@ -337,7 +271,6 @@ impl RzImpactRun {
         let [particle, substrate] = frames;
         let plane =
             |v: &[[f64; 2]]| -> Vec<[f64; 3]> { v.iter().map(|v| [v[0], v[1], 0.0]).collect() };
-        let celsius = |t: &[f64]| -> Vec<f64> { t.iter().map(|t| t - ZERO_CELSIUS_K).collect() };
         let displacement: Vec<[f64; 3]> = m
             .solid
             .positions()
@@ -352,34 +285,13 @@ impl RzImpactRun {
             &dir.join(&file),
             m.solid.positions(),
             m.connectivity(),
-            &[
-                NamedField {
-                    name: "displacement_m",
-                    field: Field::Vector(&displacement),
-                },
-                NamedField {
-                    name: "velocity_m_s",
-                    field: Field::Vector(&plane(m.solid.velocities())),
-                },
-            ],
-            &[
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(m.solid.element_eqps()),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&celsius(m.solid.element_temperatures())),
-                },
-                NamedField {
-                    name: "von_mises_pa",
-                    field: Field::Scalar(&von_mises),
-                },
-                NamedField {
-                    name: "pressure_pa",
-                    field: Field::Scalar(&m.solid.pressures()),
-                },
-            ],
+            &solid_node_fields(&displacement, &plane(m.solid.velocities())),
+            &solid_element_fields(
+                m.solid.element_eqps(),
+                &celsius(m.solid.element_temperatures()),
+                &von_mises,
+                &m.solid.pressures(),
+            ),
         )?;
         push(dir, "particle", time, file, particle)?;
 
@@ -419,46 +331,14 @@ impl RzImpactRun {
             &dir.join(&file),
             &points,
             &quads,
-            &[NamedField {
-                name: "velocity_m_s",
-                field: Field::Vector(&plane(m.substrate.velocities())),
-            }],
-            &[
-                NamedField {
-                    name: "volume_fraction",
-                    field: Field::Scalar(&phi),
-                },
-                NamedField {
-                    name: "equivalent_plastic_strain",
-                    field: Field::Scalar(&m.substrate_plastic_strain()),
-                },
-                NamedField {
-                    name: "temperature_c",
-                    field: Field::Scalar(&temperature),
-                },
-            ],
+            &grid_node_fields(&plane(m.substrate.velocities())),
+            &grid_cell_fields(&phi, &m.substrate_plastic_strain(), &temperature),
         )?;
         push(dir, "substrate", time, file, substrate)
     }
 }
 
 /// Add `file` at `time` (s) to the series `stem` and rewrite its `.pvd`.
-fn push(
-    dir: &Path,
-    stem: &str,
-    time: f64,
-    file: String,
-    series: &mut Vec<PvdEntry>,
-) -> Result<(), DriverError> {
-    series.push(PvdEntry {
-        time,
-        part: 0,
-        file,
-    });
-    write_pvd(&dir.join(format!("{stem}.pvd")), series)?;
-    Ok(())
-}
-
 /// A set-up failure of the r–z model as a driver error.
 fn setup_error(e: RzImpactError) -> DriverError {
     DriverError::RzModel(Box::new(e))
@@ -508,53 +388,36 @@ impl Simulation for RzImpactLoop {
     }
 
     fn start_tally(&self) -> ImpactTally {
-        ImpactTally {
-            max_error: 0.0,
-            max_penetration: f64::NEG_INFINITY,
-            time_of_max_penetration: 0.0,
-            max_substrate_temperature: self.run.model.max_substrate_temperature(),
-            max_particle_temperature: f64::NEG_INFINITY,
-            max_leakage: 0.0,
-            dt: 0.0,
-            first_dt: 0.0,
-            particle_dt: 0.0,
-            first_particle_dt: 0.0,
-        }
+        ImpactTally::start(self.run.model.max_substrate_temperature())
     }
 
     /// The sections that are due and the deepest penetration, every step.
     fn begin_step(&mut self, end: f64, tally: &mut ImpactTally) -> Result<bool, DriverError> {
         let t = self.run.model.time();
-        while self.next_section < self.section_times.len()
-            && t >= self.section_times[self.next_section] * 1e-9 * (1.0 - 1e-12)
-        {
-            self.sections.push(self.run.section());
-            self.next_section += 1;
-        }
-        let m = &self.run.model;
-        let pen = m.particle_penetration();
-        if pen > tally.max_penetration {
-            tally.max_penetration = pen;
-            tally.time_of_max_penetration = t;
-        }
+        let run = &self.run;
+        take_due_sections(
+            t,
+            &self.section_times,
+            &mut self.next_section,
+            &mut self.sections,
+            || Ok(run.section()),
+        )?;
+        tally.note_penetration(self.run.model.particle_penetration(), t);
         Ok(at_end(t, end))
     }
 
     /// The row, and the extremes kept at the output times.
     fn record(&mut self, tally: &mut ImpactTally) -> Result<ImpactRow, DriverError> {
         let m = &mut self.run.model;
-        tally.max_substrate_temperature = tally
-            .max_substrate_temperature
-            .max(m.max_substrate_temperature());
-        tally.max_particle_temperature = m
-            .solid
-            .element_temperatures()
-            .iter()
-            .fold(tally.max_particle_temperature, |a, &b| a.max(b));
+        let substrate_temperature = m.max_substrate_temperature();
         let e = m.energies();
-        tally.max_error = tally.max_error.max(e.error);
         let leakage = m.leakage_fraction();
-        tally.max_leakage = tally.max_leakage.max(leakage);
+        tally.note_output(
+            substrate_temperature,
+            m.solid.element_temperatures(),
+            e.error,
+            leakage,
+        );
         let melted = m.melted_volume_now();
         if let Err(source) = m.melt_depth_now() {
             return Err(self.step_error(source));
@@ -565,17 +428,7 @@ impl Simulation for RzImpactLoop {
 
     fn check_output(&self, row: &ImpactRow) -> Result<(), Guard> {
         finite_guard(&self.run.model)?;
-        let (error, limit) = (row.energy_error, self.run.case.solver.max_energy_error);
-        if !error.is_finite() {
-            return Err(Guard::NonFinite {
-                what: "the energy balance",
-                place: "the model".into(),
-            });
-        }
-        if error > limit {
-            return Err(Guard::EnergyBalance { error, limit });
-        }
-        Ok(())
+        energy_guard(row.energy_error, self.run.case.solver.max_energy_error)
     }
 
     fn write_frames(
@@ -597,12 +450,7 @@ impl Simulation for RzImpactLoop {
             Ok(step) => step,
             Err(source) => return Err(self.step_error(source)),
         };
-        tally.dt = step.dt;
-        tally.particle_dt = step.particle_dt;
-        if tally.first_dt == 0.0 {
-            tally.first_dt = step.dt;
-            tally.first_particle_dt = step.particle_dt;
-        }
+        tally.note_step(step.dt, step.particle_dt);
         Ok(step.dt)
     }
 
@@ -610,34 +458,15 @@ impl Simulation for RzImpactLoop {
     fn check_step(&self, tally: &ImpactTally) -> Result<(), Guard> {
         let m = &self.run.model;
         finite_guard(m)?;
-        let fraction = self.run.case.solver.min_dt_fraction;
-        let particle = tally.particle_dt < fraction * tally.first_particle_dt;
-        if particle || tally.dt < fraction * tally.first_dt {
-            let (e, dt_e) = m.solid.element_stable_steps().iter().enumerate().fold(
-                (0, f64::INFINITY),
-                |a, (i, &d)| if d < a.1 { (i, d) } else { a },
-            );
-            let sub = m.substrate.last_stable_step();
-            let place = if particle || self.run.case.solver.cfl * dt_e <= sub.dt {
-                format!("particle element {e}")
-            } else {
-                let nr = m.substrate.grid().cells()[0];
-                let c = sub.cell;
-                format!("substrate cell {c} (i, k = {}, {})", c % nr, c / nr)
-            };
-            let (dt, first) = if particle {
-                (tally.particle_dt, tally.first_particle_dt)
-            } else {
-                (tally.dt, tally.first_dt)
-            };
-            return Err(Guard::TimeStepCollapse {
-                dt,
-                first,
-                fraction,
-                place,
-            });
-        }
-        Ok(())
+        let nr = m.substrate.grid().cells()[0];
+        collapse_guard(
+            tally,
+            self.run.case.solver.min_dt_fraction,
+            self.run.case.solver.cfl,
+            m.solid.element_stable_steps(),
+            m.substrate.last_stable_step(),
+            |c| format!("substrate cell {c} (i, k = {}, {})", c % nr, c / nr),
+        )
     }
 
     /// The r–z checkpoint ([`RzImpactRun::checkpoint_bytes`]), taken after the outputs of
