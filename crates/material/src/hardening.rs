@@ -1,77 +1,8 @@
 //! The hardening interface, shaped like Abaqus/Explicit's VUHARD user subroutine.
 
-use crate::radial_return::{ReturnMapping, ReturnSettings, return_mapping_of};
+pub use crate::flow::{FlowCache, FlowStress, HardeningInput};
+use crate::return_iteration::{ReturnMapping, ReturnSettings, iterate};
 use crate::tensor::SymTensor;
-
-/// What a hardening law is evaluated at: one material point, SI units.
-#[derive(Clone, Copy, Debug)]
-pub struct HardeningInput<'a> {
-    /// Equivalent plastic strain (–).
-    pub plastic_strain: f64,
-    /// Equivalent plastic strain rate (1/s).
-    pub plastic_strain_rate: f64,
-    /// Temperature (K).
-    pub temperature: f64,
-    /// Optional solution-dependent state of a user's law (empty for the built-in laws).
-    pub state: &'a [f64],
-}
-
-impl HardeningInput<'static> {
-    /// A point with no extra state.
-    #[inline]
-    pub fn new(plastic_strain: f64, plastic_strain_rate: f64, temperature: f64) -> Self {
-        HardeningInput {
-            plastic_strain,
-            plastic_strain_rate,
-            temperature,
-            state: &[],
-        }
-    }
-}
-
-/// The flow stress and its partial derivatives, as VUHARD returns them.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FlowStress {
-    /// Yield (flow) stress σ_y (Pa).
-    pub yield_stress: f64,
-    /// ∂σ_y/∂ε_p (Pa).
-    pub d_plastic_strain: f64,
-    /// ∂σ_y/∂ε̇_p (Pa·s).
-    pub d_plastic_strain_rate: f64,
-    /// ∂σ_y/∂T (Pa/K).
-    pub d_temperature: f64,
-}
-
-/// What a hardening law keeps between the evaluations of one return mapping (see
-/// [`Hardening::flow_stress_cached`]): a factor of the flow stress and its derivative at
-/// one temperature. A new cache holds nothing.
-#[derive(Clone, Copy, Debug)]
-pub struct FlowCache {
-    temperature: f64,
-    factor: (f64, f64),
-}
-
-impl Default for FlowCache {
-    fn default() -> Self {
-        FlowCache {
-            temperature: f64::NAN,
-            factor: (f64::NAN, f64::NAN),
-        }
-    }
-}
-
-impl FlowCache {
-    /// The factor at `temperature`: the one kept if it was formed at this temperature,
-    /// else `form()`, kept for the next call.
-    #[inline]
-    pub fn factor(&mut self, temperature: f64, form: impl FnOnce() -> (f64, f64)) -> (f64, f64) {
-        if self.temperature.to_bits() != temperature.to_bits() {
-            self.factor = form();
-            self.temperature = temperature;
-        }
-        self.factor
-    }
-}
 
 /// An isotropic hardening law: the flow stress from strain, rate and temperature.
 ///
@@ -152,4 +83,35 @@ pub trait Hardening: Send + Sync + std::fmt::Debug {
             guess,
         )
     }
+}
+
+/// The radial return iterating on `law` itself (the default of
+/// [`Hardening::return_mapping`]): the temperature is fixed, so a law forms its temperature
+/// factor once, in one [`FlowCache`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn return_mapping_of<H: Hardening + ?Sized>(
+    law: &H,
+    trial: SymTensor,
+    shear_modulus: f64,
+    plastic_strain: f64,
+    temperature: f64,
+    dt: f64,
+    state: &[f64],
+    settings: &ReturnSettings,
+    guess: f64,
+) -> ReturnMapping {
+    let mut cache = FlowCache::default();
+    iterate(
+        |input| law.flow_stress_cached(input, &mut cache),
+        || law.rate_jump(),
+        trial,
+        shear_modulus,
+        plastic_strain,
+        temperature,
+        dt,
+        state,
+        settings,
+        guess,
+    )
 }

@@ -11,8 +11,9 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::hardening::{FlowCache, FlowStress, Hardening, HardeningInput};
-use crate::radial_return::{ReturnMapping, ReturnSettings, return_mapping_of};
+use crate::flow::{FlowCache, FlowStress, HardeningInput};
+use crate::hardening::{Hardening, return_mapping_of};
+use crate::return_iteration::{ReturnMapping, ReturnSettings};
 use crate::tensor::SymTensor;
 
 /// Johnson–Cook parameters in SI units (Pa, 1/s, K).
