@@ -708,6 +708,11 @@ impl RzImpactModel {
         Ok(())
     }
 
+    /// The substrate's material fraction `Σ φ_m` per cell as the last coupling step read it.
+    pub fn material_fraction(&self) -> &[f64] {
+        &self.fraction
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.time

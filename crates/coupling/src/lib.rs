@@ -22,7 +22,7 @@ pub use penalty::{
     CellValues, CouplingEnergies, CouplingError, CouplingSettings, CouplingState, CouplingStep,
     EulerSide, LagrangeSide, PenaltyCoupling, PointState, PointView, Window,
 };
-pub use rz_leakage::rz_material_volume_inside;
+pub use rz_leakage::{rz_cell_overlaps, rz_material_volume_inside};
 pub use rz_locate::{RzCellLocation, interpolate_rz_cells};
 pub use rz_penalty::{
     RzCouplingState, RzEulerSide, RzLagrangeSide, RzPenaltyCoupling, RzPointState, RzPointView,

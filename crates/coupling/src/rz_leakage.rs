@@ -24,6 +24,24 @@ pub fn rz_material_volume_inside(
     elements: &[[usize; 4]],
     samples: usize,
 ) -> Leakage {
+    let (body_volume, cells) =
+        rz_cell_overlaps(grid, material_fraction, positions, elements, samples);
+    Leakage {
+        body_volume,
+        overlap: cells.iter().map(|&(_, v)| v).sum(),
+    }
+}
+
+/// The body's volume (m³) and, for every ring cell it covers in part, the cell's index and its
+/// least overlap `max(0, φ + c − 1) V` (m³), in the order of the cell index: the terms of
+/// [`rz_material_volume_inside`], for a study of where the overlap lies.
+pub fn rz_cell_overlaps(
+    grid: &RzGrid,
+    material_fraction: &[f64],
+    positions: &[[f64; 2]],
+    elements: &[[usize; 4]],
+    samples: usize,
+) -> (f64, Vec<(usize, f64)>) {
     let samples = samples.max(1);
     let mut coverage: BTreeMap<usize, f64> = BTreeMap::new();
     let mut body_volume = 0.0;
@@ -59,17 +77,15 @@ pub fn rz_material_volume_inside(
         }
     }
     let nr = grid.cells()[0];
-    let overlap = coverage
+    let cells = coverage
         .iter()
         .map(|(&cell, &covered)| {
             let v = grid.cell_volume(cell % nr, cell / nr);
-            (material_fraction[cell] + (covered / v).min(1.0) - 1.0).max(0.0) * v
+            let overlap = (material_fraction[cell] + (covered / v).min(1.0) - 1.0).max(0.0) * v;
+            (cell, overlap)
         })
-        .sum();
-    Leakage {
-        body_volume,
-        overlap,
-    }
+        .collect();
+    (body_volume, cells)
 }
 
 #[cfg(test)]
@@ -127,5 +143,15 @@ mod tests {
             l.overlap / l.body_volume,
             max_relative = 1e-12
         );
+        // The terms: nine partly covered cells, each overlap within its cell, summing to the total.
+        let (body, cells) = rz_cell_overlaps(&g, &half, &nodes, &el, 4);
+        assert_eq!(body, l.body_volume);
+        assert_eq!(cells.len(), 9);
+        assert!(
+            cells.iter().all(|&(c, v)| {
+                v >= 0.0 && v <= 0.5 * g.cell_volume(c % 4, c / 4) * (1.0 + 1e-12)
+            })
+        );
+        assert_eq!(cells.iter().map(|&(_, v)| v).sum::<f64>(), l.overlap);
     }
 }
