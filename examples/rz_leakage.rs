@@ -15,7 +15,9 @@
 //! Run with `cargo run --release --example rz_leakage -- 25 50 100` (about 1, 4 and 15 s per
 //! 10 ns of impact at 25, 50 and 100 cells per diameter on two cores); `mu=`, `shear_limit=`,
 //! `activation=` and `stiffness=` among the arguments set `contact.friction`,
-//! `contact.shear_limit_factor`, `contact.activation_fraction` and `contact.stiffness_factor`.
+//! `contact.shear_limit_factor`, `contact.activation_fraction` and `contact.stiffness_factor`,
+//! and `samples=` the sub-cells per element edge of the leakage's quadrature (3, as in
+//! `history.csv`).
 
 use std::error::Error;
 
@@ -35,15 +37,17 @@ const ANGLES: [f64; 3] = [30.0, 60.0, 90.0];
 fn main() -> Result<(), Box<dyn Error>> {
     let mut case = Case::default();
     let mut resolutions = Vec::new();
+    let mut samples = 3;
     for a in std::env::args().skip(1) {
         match a.split_once('=') {
             Some(("mu", v)) => case.contact.friction = v.parse()?,
             Some(("shear_limit", v)) => case.contact.shear_limit_factor = v.parse()?,
             Some(("activation", v)) => case.contact.activation_fraction = v.parse()?,
             Some(("stiffness", v)) => case.contact.stiffness_factor = v.parse()?,
+            Some(("samples", v)) => samples = v.parse()?,
             Some((k, _)) => {
                 return Err(format!(
-                    "unknown setting `{k}`: mu, shear_limit, activation or stiffness"
+                    "unknown setting `{k}`: mu, shear_limit, activation, stiffness or samples"
                 )
                 .into());
             }
@@ -56,7 +60,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         resolutions
     };
     println!(
-        "friction {}, shear limit factor {}, activation fraction {}, stiffness factor {}",
+        "friction {}, shear limit factor {}, activation fraction {}, stiffness factor {}, \
+         {samples}² samples per element",
         case.contact.friction,
         case.contact.shear_limit_factor,
         case.contact.activation_fraction,
@@ -68,13 +73,13 @@ fn main() -> Result<(), Box<dyn Error>> {
          by angle <30° / 30–60° / 60–90° / >90° %"
     );
     for n in resolutions {
-        study(case.clone(), n)?;
+        study(case.clone(), n, samples)?;
     }
     Ok(())
 }
 
 /// Run one resolution and print its rows.
-fn study(mut case: Case, n: u32) -> Result<(), Box<dyn Error>> {
+fn study(mut case: Case, n: u32, samples: usize) -> Result<(), Box<dyn Error>> {
     case.mesh.symmetry = Symmetry::Axisymmetric;
     case.mesh.cells_per_diameter = n;
     case.end_time_ns = TIMES_NS[TIMES_NS.len() - 1];
@@ -92,7 +97,7 @@ fn study(mut case: Case, n: u32) -> Result<(), Box<dyn Error>> {
             m.material_fraction(),
             x,
             m.connectivity(),
-            3,
+            samples,
         );
         let leak: f64 = cells.iter().map(|&(_, v)| v).sum();
         let slack: f64 = m
