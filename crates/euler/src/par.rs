@@ -9,6 +9,7 @@
 
 use std::marker::PhantomData;
 
+use rayon::iter::plumbing::{Consumer, Producer, ProducerCallback, UnindexedConsumer, bridge};
 use rayon::prelude::*;
 
 /// Number of items summed sequentially inside one chunk of a deterministic reduction.
@@ -62,6 +63,178 @@ impl<'a, T> Shared<'a, T> {
         // SAFETY: `i` is in bounds (checked above) of the slice borrowed for `'a`, and no
         // other task touches it, by the caller's contract.
         unsafe { *self.ptr.add(i) = v }
+    }
+}
+
+/// Mutable slices (or a structure of them) that split at the same chunk boundary: the
+/// pieces a parallel loop hands to its tasks, disjoint by construction (`split_at_mut`).
+pub(crate) trait SplitMut: Sized + Send {
+    /// The first `at` chunks of `len` items each, and the rest.
+    fn split(self, at: usize, len: usize) -> (Self, Self);
+}
+
+impl<T: Send> SplitMut for &mut [T] {
+    #[inline]
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let mid = at.saturating_mul(len).min(self.len());
+        self.split_at_mut(mid)
+    }
+}
+
+/// A slice with `per` entries per chunk (a chunk's partial sum, the flags of a plane's
+/// rows), split at entry `at · per`.
+pub(crate) struct PerChunk<'a, T>(pub(crate) &'a mut [T], pub(crate) usize);
+
+impl<T: Send> SplitMut for PerChunk<'_, T> {
+    #[inline]
+    fn split(self, at: usize, _len: usize) -> (Self, Self) {
+        let (a, b) = self.0.split(at, self.1);
+        (PerChunk(a, self.1), PerChunk(b, self.1))
+    }
+}
+
+impl<S: SplitMut + Default, const K: usize> SplitMut for [S; K] {
+    #[inline]
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let mut b: [S; K] = std::array::from_fn(|_| S::default());
+        let mut k = 0;
+        let a = self.map(|s| {
+            let (x, y) = s.split(at, len);
+            b[k] = y;
+            k += 1;
+            x
+        });
+        (a, b)
+    }
+}
+
+impl<A: SplitMut, B: SplitMut> SplitMut for (A, B) {
+    #[inline]
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let (a0, a1) = self.0.split(at, len);
+        let (b0, b1) = self.1.split(at, len);
+        ((a0, b0), (a1, b1))
+    }
+}
+
+/// The chunks of `len` items of `data` (whose slices hold `n` items each, a slice past
+/// the end of the used ones holding none) as an indexed parallel iterator of
+/// `(chunk index, the chunk's piece of data)`, scheduled as `par_chunks_mut` is.
+pub(crate) fn par_chunks<D: SplitMut>(data: D, n: usize, len: usize) -> ParChunks<D> {
+    assert!(len > 0);
+    ParChunks {
+        data,
+        chunks: n.div_ceil(len),
+        chunk_len: len,
+    }
+}
+
+/// See [`par_chunks`].
+pub(crate) struct ParChunks<D> {
+    data: D,
+    chunks: usize,
+    chunk_len: usize,
+}
+
+impl<D: SplitMut> ParallelIterator for ParChunks<D> {
+    type Item = (usize, D);
+
+    fn drive_unindexed<C: UnindexedConsumer<Self::Item>>(self, consumer: C) -> C::Result {
+        bridge(self, consumer)
+    }
+
+    fn opt_len(&self) -> Option<usize> {
+        Some(self.chunks)
+    }
+}
+
+impl<D: SplitMut> IndexedParallelIterator for ParChunks<D> {
+    fn len(&self) -> usize {
+        self.chunks
+    }
+
+    fn drive<C: Consumer<Self::Item>>(self, consumer: C) -> C::Result {
+        bridge(self, consumer)
+    }
+
+    fn with_producer<CB: ProducerCallback<Self::Item>>(self, callback: CB) -> CB::Output {
+        callback.callback(ChunkProducer {
+            data: self.data,
+            first: 0,
+            end: self.chunks,
+            chunk_len: self.chunk_len,
+        })
+    }
+}
+
+/// The producer of [`ParChunks`], and its sequential iterator: chunks `first .. end`.
+struct ChunkProducer<D> {
+    data: D,
+    first: usize,
+    end: usize,
+    chunk_len: usize,
+}
+
+impl<D: SplitMut> Producer for ChunkProducer<D> {
+    type Item = (usize, D);
+    type IntoIter = ChunkIter<D>;
+
+    fn into_iter(self) -> ChunkIter<D> {
+        ChunkIter(Some(self))
+    }
+
+    fn split_at(self, index: usize) -> (Self, Self) {
+        let (a, b) = self.data.split(index, self.chunk_len);
+        let mid = self.first + index;
+        (
+            ChunkProducer {
+                data: a,
+                first: self.first,
+                end: mid,
+                chunk_len: self.chunk_len,
+            },
+            ChunkProducer {
+                data: b,
+                first: mid,
+                end: self.end,
+                chunk_len: self.chunk_len,
+            },
+        )
+    }
+}
+
+/// The chunks of a [`ChunkProducer`] one by one.
+struct ChunkIter<D>(Option<ChunkProducer<D>>);
+
+impl<D: SplitMut> Iterator for ChunkIter<D> {
+    type Item = (usize, D);
+
+    #[inline]
+    fn next(&mut self) -> Option<(usize, D)> {
+        let p = self.0.take().filter(|p| p.first < p.end)?;
+        let first = p.first;
+        let (head, tail) = p.split_at(1);
+        self.0 = Some(tail);
+        Some((first, head.data))
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = self.0.as_ref().map_or(0, |p| p.end - p.first);
+        (n, Some(n))
+    }
+}
+
+impl<D: SplitMut> ExactSizeIterator for ChunkIter<D> {}
+
+impl<D: SplitMut> DoubleEndedIterator for ChunkIter<D> {
+    #[inline]
+    fn next_back(&mut self) -> Option<(usize, D)> {
+        let p = self.0.take().filter(|p| p.first < p.end)?;
+        let last = p.end - 1;
+        let at = last - p.first;
+        let (head, tail) = p.split_at(at);
+        self.0 = Some(head);
+        Some((last, tail.data))
     }
 }
 

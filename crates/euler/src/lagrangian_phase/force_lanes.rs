@@ -10,7 +10,6 @@ use coldspray_simd::from_fn;
 
 use super::corners::{NodeRows, corner_forces, hourglass_vector};
 use crate::mixture::Moduli;
-use crate::par::Shared;
 use crate::scratch::CellForce;
 use crate::vector::{LANES, Lanes, each, ld};
 
@@ -27,15 +26,12 @@ pub(super) struct ForceInput<'a> {
 
 /// Cell forces of cells `c .. c + LANES` (x-indices `i ..` of the row whose corner
 /// velocities `nodes` holds, widths `hx[i ..]`, `hy`, `hz`) into `out`, their pressures into
-/// `press`, as the scalar pass forms them (the mixture of one material, the hourglass
-/// resistance, the corner forces), one cell to a lane. Returns the hourglass power of each
-/// cell (W).
-///
-/// # Safety
-/// The cells' pressures are written by this task only.
+/// `press` (`LANES` entries), as the scalar pass forms them (the mixture of one material,
+/// the hourglass resistance, the corner forces), one cell to a lane. Returns the hourglass
+/// power of each cell (W).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) unsafe fn forces_lanes(
+pub(super) fn forces_lanes(
     inp: &ForceInput,
     c: usize,
     i: usize,
@@ -43,7 +39,7 @@ pub(super) unsafe fn forces_lanes(
     hy: f64,
     hz: f64,
     nodes: &NodeRows,
-    press: Shared<f64>,
+    press: &mut [f64],
     out: &mut [CellForce],
 ) -> [f64; LANES] {
     let (f, mat, md) = (inp.fields, inp.mat, inp.moduli);
@@ -66,9 +62,7 @@ pub(super) unsafe fn forces_lanes(
     let cs = ((k + md.four_thirds_shear) / rho).sqrt();
     let zp = active.select(Lanes::ZERO + phi * rho * cs, Lanes::ZERO);
     let zs = active.select(Lanes::ZERO + phi * (rho * md.shear).sqrt(), Lanes::ZERO);
-    // SAFETY: the pressures of cells `c .. c + LANES` are this task's, by the caller's
-    // contract.
-    unsafe { press.write_lanes(c, p.to_array()) };
+    press[..LANES].copy_from_slice(p.as_array());
     // `hourglass_resistance` where the cell has an impedance.
     let resist = zp.simd_gt(0.0) & Lanes::splat(inp.kappa).simd_gt(0.0);
     let mut hg = [[[0.0; LANES]; 3]; 4];

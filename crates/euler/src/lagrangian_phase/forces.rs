@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::corners::{NodeRows, corner_forces, for_row_segments, hourglass_resistance, traction};
 use super::force_lanes;
 use crate::model::{Model, Parts};
-use crate::par::{CHUNK, Shared, ordered_sum};
+use crate::par::{CHUNK, PerChunk, ordered_sum, par_chunks};
 use crate::state::MAX_MATERIALS;
 use crate::vector::LANES;
 
@@ -23,12 +23,16 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
     let eps = model.settings.cutoff_fraction;
     let kappa = model.settings.hourglass;
     let nm = mats.len();
-    let mut press: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
-    for (m, r) in parts.scratch.remap.iter_mut().enumerate() {
-        press[m] = Some(Shared::new(&mut r.pressure));
+    let nc = geo.cell_count();
+    // Each task writes the pressures of its chunk of cells (`par_chunks` splits every
+    // material's pressures with the forces).
+    let mut press: [&mut [f64]; MAX_MATERIALS] = Default::default();
+    for (p, r) in press.iter_mut().zip(parts.scratch.remap.iter_mut()) {
+        *p = &mut r.pressure[..nc];
     }
-    // Volume-fraction weighted stress and impedances of cell c; stores the pressures.
-    let mixture = |c: usize| {
+    // Volume-fraction weighted stress and impedances of cell c, whose pressures go to
+    // `press[m][x]`.
+    let mixture = |c: usize, x: usize, press: &mut [&mut [f64]; MAX_MATERIALS]| {
         let mut sig = [0.0; 6];
         let mut zp = 0.0;
         let mut zs = 0.0;
@@ -51,9 +55,7 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
                 zp += phi * rho * moduli[m].sound_speed(mat, rho);
                 zs += phi * (rho * moduli[m].shear).sqrt();
             }
-            // SAFETY: `mixture` is called for cells of the chunk of `CHUNK` cells this task
-            // owns (`force.par_chunks_mut(CHUNK)`), so no other task touches pressure `c`.
-            unsafe { press[m].as_ref().unwrap().write(c, p) };
+            press[m][x] = p;
         }
         let q = cells.viscous_pressure[c];
         for s in sig.iter_mut().take(3) {
@@ -61,9 +63,7 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
         }
         (sig, [zp, zs])
     };
-    let nc = geo.cell_count();
     let quiet = &*parts.quiet;
-    let p0 = press[0].unwrap();
     let lanes = (model.vector_kernels && nm == 1).then(|| force_lanes::ForceInput {
         fields: &cells.materials[0],
         mat: &mats[0],
@@ -73,14 +73,15 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
         eps,
         kappa,
     });
-    parts
-        .scratch
-        .force
-        .par_chunks_mut(CHUNK)
-        .zip(parts.scratch.cell_diag.par_iter_mut())
-        .with_max_len(1)
-        .enumerate()
-        .for_each(|(ch, (forces, partial))| {
+    let chunks = (
+        (
+            &mut parts.scratch.force[..nc],
+            PerChunk(&mut parts.scratch.cell_diag, 1),
+        ),
+        press,
+    );
+    par_chunks(chunks, nc, CHUNK).with_max_len(1).for_each(
+        |(ch, ((forces, PerChunk(partial, _)), mut press))| {
             dispatch(
                 #[inline(always)]
                 || {
@@ -95,15 +96,13 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
                         if let Some(inp) = &lanes {
                             while i0 + LANES <= is.end {
                                 let c = first + (i0 - is.start);
-                                let out = &mut forces[c - start..c - start + LANES];
+                                let x = c - start;
+                                let out = &mut forces[x..x + LANES];
+                                let p = &mut press[0][x..x + LANES];
                                 let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
-                                // SAFETY: cells `c .. c + LANES` lie in this task's chunk
-                                // (`i0 + LANES <= is.end`), so their pressures are this task's.
-                                let power = unsafe {
-                                    force_lanes::forces_lanes(
-                                        inp, c, i0, &geo.h[0], hy, hz, &nodes, p0, out,
-                                    )
-                                };
+                                let power = force_lanes::forces_lanes(
+                                    inp, c, i0, &geo.h[0], hy, hz, &nodes, p, out,
+                                );
                                 for pw in power {
                                     work += pw * dt_v;
                                 }
@@ -111,7 +110,7 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
                             }
                         }
                         for (i, c) in (i0..is.end).zip(first + (i0 - is.start)..) {
-                            let (stress, impedance) = mixture(c);
+                            let (stress, impedance) = mixture(c, c - start, &mut press);
                             let mut hourglass = [[0.0; 3]; 4];
                             let mut power = 0.0;
                             if impedance[0] > 0.0 && kappa > 0.0 {
@@ -130,9 +129,10 @@ pub(super) fn cell_forces(model: Model, parts: &mut Parts, dt_v: f64) -> f64 {
                             work += power * dt_v;
                         }
                     });
-                    partial[1] = work;
+                    partial[0][1] = work;
                 },
             )
-        });
+        },
+    );
     ordered_sum(&parts.scratch.cell_diag[..nc.div_ceil(CHUNK)])[1]
 }
