@@ -56,7 +56,7 @@ use rayon::prelude::*;
 
 use crate::error::EulerError;
 use crate::model::{Model, Parts};
-use crate::par::{CHUNK, Shared, ordered_sum};
+use crate::par::{CHUNK, PerChunk, ordered_sum, par_chunks};
 use crate::state::MAX_MATERIALS;
 use crate::step::StableStep;
 use crate::vector::LANES;
@@ -71,7 +71,7 @@ mod velocity;
 pub use corners::box_hourglass_forces;
 use corners::{NodeRows, for_row_segments};
 pub use stress::bulk_viscosity_pressure;
-use stress::{CellOutcome, Fields, StressKernel};
+use stress::{CellOutcome, CellsChunk, MatChunk, StressKernel};
 
 /// The Lagrangian phase of one step of length `dt` (s), its forces turned into velocity
 /// over `dt_v` ([`crate::EulerSolver::velocity_interval`]): cell forces, node velocities,
@@ -106,7 +106,15 @@ fn stress_update(model: Model, parts: &mut Parts, dt: f64) -> (CellOutcome, f64)
     let geo = model.geo;
     let vel = &parts.nodes.velocity;
     let nm = model.materials.len();
-    let mut views: [Option<Fields>; MAX_MATERIALS] = [None; MAX_MATERIALS];
+    let nc = geo.cell_count();
+    let mut phi: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
+    let mut p: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
+    let mut out = CellsChunk {
+        void_vol: &mut parts.scratch.void_vol[..nc],
+        qv: &mut parts.cells.viscous_pressure[..nc],
+        touched: &mut parts.scratch.touched[..nc],
+        ..CellsChunk::default()
+    };
     for (m, (f, r)) in parts
         .cells
         .materials
@@ -114,47 +122,44 @@ fn stress_update(model: Model, parts: &mut Parts, dt: f64) -> (CellOutcome, f64)
         .zip(parts.scratch.remap.iter_mut())
         .enumerate()
     {
+        phi[m] = &f.volume_fraction;
+        p[m] = &r.pressure;
         let [s0, s1, s2, s3, s4, s5] = &mut f.stress;
-        views[m] = Some(Fields {
-            phi: Shared::new(&mut f.volume_fraction),
-            rho: Shared::new(&mut f.density),
-            e: Shared::new(&mut f.energy),
-            ep: Shared::new(&mut f.plastic_strain),
-            t: Shared::new(&mut f.temperature),
+        out.m[m] = MatChunk {
+            rho: &mut f.density[..nc],
+            e: &mut f.energy[..nc],
+            ep: &mut f.plastic_strain[..nc],
+            t: &mut f.temperature[..nc],
             s: [
-                Shared::new(s0),
-                Shared::new(s1),
-                Shared::new(s2),
-                Shared::new(s3),
-                Shared::new(s4),
-                Shared::new(s5),
+                &mut s0[..nc],
+                &mut s1[..nc],
+                &mut s2[..nc],
+                &mut s3[..nc],
+                &mut s4[..nc],
+                &mut s5[..nc],
             ],
-            vol: Shared::new(&mut r.vol),
-            mass: Shared::new(&mut r.mass),
-            p: &r.pressure,
-        });
+            vol: &mut r.vol[..nc],
+            mass: &mut r.mass[..nc],
+        };
     }
     let kernel = StressKernel {
         mats: model.materials,
         moduli: model.moduli,
-        fields: std::array::from_fn(|m| views[m.min(nm - 1)].unwrap()),
+        phi,
+        p,
         nm,
         st: model.settings,
         dt,
         void_frac: &parts.cells.void_fraction,
-        void_vol: Shared::new(&mut parts.scratch.void_vol),
-        qv: Shared::new(&mut parts.cells.viscous_pressure),
-        touched: Shared::new(&mut parts.scratch.touched),
     };
-    let nc = geo.cell_count();
     let chunks = nc.div_ceil(CHUNK);
     let quiet = &*parts.quiet;
     let lanes = model.vector_kernels && nm == 1;
-    let outcome = parts.scratch.cell_diag[..chunks]
-        .par_iter_mut()
+    // Each task owns one chunk of `CHUNK` cells of every field it writes (`par_chunks`).
+    let pieces = (PerChunk(&mut parts.scratch.cell_diag[..chunks], 1), out);
+    let outcome = par_chunks(pieces, nc, CHUNK)
         .with_max_len(1)
-        .enumerate()
-        .map(|(ch, partial)| {
+        .map(|(ch, (PerChunk(partial, _), mut out))| {
             dispatch(
                 #[inline(always)]
                 || {
@@ -167,25 +172,33 @@ fn stress_update(model: Model, parts: &mut Parts, dt: f64) -> (CellOutcome, f64)
                         }
                         let nodes = NodeRows::new(geo, vel, j, k);
                         let (hy, hz) = (geo.h[1][j], geo.h[2][k]);
-                        let scalar =
-                            |i: usize, c: usize, outcome: &mut CellOutcome, work: &mut f64| {
-                                let h = [geo.h[0][i], hy, hz];
-                                let (o, wp) = kernel.cell(c, h, &nodes.corners(i));
-                                *outcome = CellOutcome::combine(
-                                    std::mem::replace(outcome, CellOutcome::NONE),
-                                    o,
-                                );
-                                *work += wp;
-                            };
+                        let scalar = |out: &mut CellsChunk,
+                                      i: usize,
+                                      c: usize,
+                                      outcome: &mut CellOutcome,
+                                      work: &mut f64| {
+                            let h = [geo.h[0][i], hy, hz];
+                            let (o, wp) = kernel.cell(out, c - start, c, h, &nodes.corners(i));
+                            *outcome = CellOutcome::combine(
+                                std::mem::replace(outcome, CellOutcome::NONE),
+                                o,
+                            );
+                            *work += wp;
+                        };
                         let mut i = is.start;
                         if lanes {
                             while i + LANES <= is.end {
                                 let c = first + (i - is.start);
-                                // SAFETY: cells `c .. c + LANES` lie in this task's chunk of
-                                // `CHUNK` cells (`i + LANES <= is.end`), which no other task
-                                // touches.
-                                let done =
-                                    unsafe { kernel.cells_lanes(c, i, &geo.h[0], hy, hz, &nodes) };
+                                let done = kernel.cells_lanes(
+                                    &mut out,
+                                    c - start,
+                                    c,
+                                    i,
+                                    &geo.h[0],
+                                    hy,
+                                    hz,
+                                    &nodes,
+                                );
                                 for b in 0..LANES {
                                     if (done.mask >> b) & 1 == 1 {
                                         // An elastic or unmoved cell adds no plastic work.
@@ -196,17 +209,17 @@ fn stress_update(model: Model, parts: &mut Parts, dt: f64) -> (CellOutcome, f64)
                                         };
                                         outcome.stable = outcome.stable.min(s);
                                     } else {
-                                        scalar(i + b, c + b, &mut outcome, &mut work);
+                                        scalar(&mut out, i + b, c + b, &mut outcome, &mut work);
                                     }
                                 }
                                 i += LANES;
                             }
                         }
                         for i in i..is.end {
-                            scalar(i, first + (i - is.start), &mut outcome, &mut work);
+                            scalar(&mut out, i, first + (i - is.start), &mut outcome, &mut work);
                         }
                     });
-                    partial[0] = work;
+                    partial[0][0] = work;
                     outcome
                 },
             )

@@ -7,7 +7,7 @@ use coldspray_material::{Material, ReturnMapping, ReturnSettings, SymTensor, rad
 use super::corners::{max_speed, velocity_divergence, velocity_gradient};
 use crate::error::EulerError;
 use crate::mixture::Moduli;
-use crate::par::Shared;
+use crate::par::SplitMut;
 use crate::settings::EulerSettings;
 use crate::state::MAX_MATERIALS;
 use crate::step::StableStep;
@@ -45,64 +45,123 @@ impl CellOutcome {
     }
 }
 
-/// Raw views of one material's fields for the stress update: each task touches only its
-/// own cells.
-#[derive(Clone, Copy)]
-pub(super) struct Fields<'a> {
-    pub(super) phi: Shared<'a, f64>,
-    pub(super) rho: Shared<'a, f64>,
-    pub(super) e: Shared<'a, f64>,
-    pub(super) ep: Shared<'a, f64>,
-    pub(super) t: Shared<'a, f64>,
-    pub(super) s: [Shared<'a, f64>; 6],
-    pub(super) vol: Shared<'a, f64>,
-    pub(super) mass: Shared<'a, f64>,
-    pub(super) p: &'a [f64],
+/// One material's fields the stress update writes, over the cells of one task's chunk:
+/// entry `x` is cell `x` of the chunk.
+#[derive(Default)]
+pub(super) struct MatChunk<'a> {
+    pub(super) rho: &'a mut [f64],
+    pub(super) e: &'a mut [f64],
+    pub(super) ep: &'a mut [f64],
+    pub(super) t: &'a mut [f64],
+    pub(super) s: [&'a mut [f64]; 6],
+    pub(super) vol: &'a mut [f64],
+    pub(super) mass: &'a mut [f64],
 }
 
-/// Everything the stress update of a cell reads and writes besides the node velocities.
+impl SplitMut for MatChunk<'_> {
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let (rho, rho_b) = self.rho.split(at, len);
+        let (e, e_b) = self.e.split(at, len);
+        let (ep, ep_b) = self.ep.split(at, len);
+        let (t, t_b) = self.t.split(at, len);
+        let (s, s_b) = self.s.split(at, len);
+        let (vol, vol_b) = self.vol.split(at, len);
+        let (mass, mass_b) = self.mass.split(at, len);
+        (
+            MatChunk {
+                rho,
+                e,
+                ep,
+                t,
+                s,
+                vol,
+                mass,
+            },
+            MatChunk {
+                rho: rho_b,
+                e: e_b,
+                ep: ep_b,
+                t: t_b,
+                s: s_b,
+                vol: vol_b,
+                mass: mass_b,
+            },
+        )
+    }
+}
+
+/// Everything the stress update writes over one task's chunk of cells (entry `x` is cell
+/// `x` of the chunk): the fields of each material (empty past the last) and of the cell.
+#[derive(Default)]
+pub(super) struct CellsChunk<'a> {
+    pub(super) m: [MatChunk<'a>; MAX_MATERIALS],
+    pub(super) void_vol: &'a mut [f64],
+    pub(super) qv: &'a mut [f64],
+    pub(super) touched: &'a mut [bool],
+}
+
+impl SplitMut for CellsChunk<'_> {
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let (m, m_b) = self.m.split(at, len);
+        let (void_vol, void_vol_b) = self.void_vol.split(at, len);
+        let (qv, qv_b) = self.qv.split(at, len);
+        let (touched, touched_b) = self.touched.split(at, len);
+        (
+            CellsChunk {
+                m,
+                void_vol,
+                qv,
+                touched,
+            },
+            CellsChunk {
+                m: m_b,
+                void_vol: void_vol_b,
+                qv: qv_b,
+                touched: touched_b,
+            },
+        )
+    }
+}
+
+/// Everything the stress update of a cell reads besides the node velocities and the
+/// fields it updates ([`CellsChunk`]).
 pub(super) struct StressKernel<'a> {
     pub(super) mats: &'a [Material],
     pub(super) moduli: &'a [Moduli; MAX_MATERIALS],
-    pub(super) fields: [Fields<'a>; MAX_MATERIALS],
+    /// Volume fraction of each material (empty past the last).
+    pub(super) phi: [&'a [f64]; MAX_MATERIALS],
+    /// Pressure of each material at `t` (empty past the last).
+    pub(super) p: [&'a [f64]; MAX_MATERIALS],
     pub(super) nm: usize,
     pub(super) st: &'a EulerSettings,
     pub(super) dt: f64,
     pub(super) void_frac: &'a [f64],
-    pub(super) void_vol: Shared<'a, f64>,
-    pub(super) qv: Shared<'a, f64>,
-    pub(super) touched: Shared<'a, bool>,
 }
 
 impl StressKernel<'_> {
     /// Stress update of cell `c` (widths `h`, corner velocities `v`). Returns its outcome
     /// and its plastic work (J).
-    pub(super) fn cell(&self, c: usize, h: [f64; 3], v: &[[f64; 8]; 3]) -> (CellOutcome, f64) {
-        let (nm, fields, dt) = (self.nm, &self.fields, self.dt);
+    pub(super) fn cell(
+        &self,
+        out: &mut CellsChunk,
+        x: usize,
+        c: usize,
+        h: [f64; 3],
+        v: &[[f64; 8]; 3],
+    ) -> (CellOutcome, f64) {
+        let (nm, dt) = (self.nm, self.dt);
         let v_cell = h[0] * h[1] * h[2];
-        // Every access to the fields below is at index `c`, a cell of the chunk of `CHUNK`
-        // cells the stress pass hands to this task alone (`stress_update`): no other task
-        // reads or writes it during the pass.
-        let phi: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
-            if m < nm {
-                // SAFETY: index `c` is this task's (above).
-                unsafe { fields[m].phi.read(c) }
-            } else {
-                0.0
-            }
-        });
+        let phi: [f64; MAX_MATERIALS] =
+            std::array::from_fn(|m| if m < nm { self.phi[m][c] } else { 0.0 });
         if !phi.iter().any(|&p| p > 0.0) {
             // Void: only the volume change matters.
             let jac = 1.0 + dt * velocity_divergence(v, h);
-            // SAFETY: index `c` is this task's (above).
-            unsafe {
-                self.void_vol.write(c, (v_cell * jac).max(0.0));
-                self.qv.write(c, 0.0);
-                self.touched.write(c, jac != 1.0);
-                for f in fields.iter().take(nm) {
-                    f.vol.write(c, 0.0);
-                    f.mass.write(c, 0.0);
-                }
+            out.void_vol[x] = (v_cell * jac).max(0.0);
+            out.qv[x] = 0.0;
+            out.touched[x] = jac != 1.0;
+            for f in out.m.iter_mut().take(nm) {
+                f.vol[x] = 0.0;
+                f.mass[x] = 0.0;
             }
             return (CellOutcome::NONE, 0.0);
         }
@@ -117,14 +176,8 @@ impl StressKernel<'_> {
             return (CellOutcome::failed(c, e), 0.0);
         }
         let vmax = max_speed(v);
-        let rho: [f64; MAX_MATERIALS] = std::array::from_fn(|m| {
-            if m < nm {
-                // SAFETY: index `c` is this task's (above).
-                unsafe { fields[m].rho.read(c) }
-            } else {
-                0.0
-            }
-        });
+        let rho: [f64; MAX_MATERIALS] =
+            std::array::from_fn(|m| if m < nm { out.m[m].rho[x] } else { 0.0 });
         let eps = self.st.cutoff_fraction;
         let active: [bool; MAX_MATERIALS] = std::array::from_fn(|m| m < nm && phi[m] >= eps);
         let vm: [f64; MAX_MATERIALS] = std::array::from_fn(|m| phi[m] * v_cell);
@@ -152,14 +205,11 @@ impl StressKernel<'_> {
         let mut changed = jac != 1.0;
         let mut outcome = CellOutcome::NONE;
         for m in 0..nm {
-            let f = &fields[m];
+            let f = &mut out.m[m];
             let v_new = vm[m] * r[m];
             v_new_sum += v_new;
-            // SAFETY: index `c` is this task's (above).
-            unsafe {
-                f.vol.write(c, v_new);
-                f.mass.write(c, rho[m] * vm[m]);
-            }
+            f.vol[x] = v_new;
+            f.mass[x] = rho[m] * vm[m];
             if !active[m] {
                 continue;
             }
@@ -178,7 +228,7 @@ impl StressKernel<'_> {
             let evr = ev / dt;
             let (q, qq) = viscosity(st, rho_new, ell, cs, evr);
             if !strain_zero {
-                match self.material_update(c, m, &d_dev, &w, rho[m], rho_new, q, ev) {
+                match self.material_update(f, x, c, m, &d_dev, &w, rho[m], rho_new, q, ev) {
                     Ok(wp) => wp_sum += wp * v_new,
                     Err(e) => return (CellOutcome::failed(c, e), 0.0),
                 }
@@ -189,12 +239,9 @@ impl StressKernel<'_> {
             outcome.stable = outcome.stable.min(StableStep { dt: dtc, cell: c });
         }
         let v_lag = v_cell * jac;
-        // SAFETY: index `c` is this task's (above).
-        unsafe {
-            self.void_vol.write(c, (v_lag - v_new_sum).max(0.0));
-            self.qv.write(c, q_sum / v_lag);
-            self.touched.write(c, changed);
-        }
+        out.void_vol[x] = (v_lag - v_new_sum).max(0.0);
+        out.qv[x] = q_sum / v_lag;
+        out.touched[x] = changed;
         (outcome, wp_sum)
     }
 
@@ -240,10 +287,12 @@ impl StressKernel<'_> {
 
     /// Jaumann rotation, radial return, energy and temperature of material `m` in cell `c`
     /// (density `rho` to `rho_new`, bulk viscosity `q`, volumetric strain `ev`). Writes its
-    /// new state and returns its plastic work per volume (J/m³).
+    /// new state to entry `x` of `f` and returns its plastic work per volume (J/m³).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn material_update(
         &self,
+        f: &mut MatChunk,
+        x: usize,
         c: usize,
         m: usize,
         d_dev: &SymTensor,
@@ -253,18 +302,15 @@ impl StressKernel<'_> {
         q: f64,
         ev: f64,
     ) -> Result<f64, EulerError> {
-        let (f, mat, dt) = (&self.fields[m], &self.mats[m], self.dt);
+        let (mat, dt) = (&self.mats[m], self.dt);
         let dev = d_dev.0;
-        // SAFETY: index `c` is a cell of this task's chunk, as in `Self::cell`, the caller.
-        let (s_old, e_old, ep_old, t_old) = unsafe {
-            (
-                SymTensor(std::array::from_fn(|k| f.s[k].read(c))),
-                f.e.read(c),
-                f.ep.read(c),
-                f.t.read(c),
-            )
-        };
-        let p_old = f.p[c];
+        let (s_old, e_old, ep_old, t_old) = (
+            SymTensor(std::array::from_fn(|k| f.s[k][x])),
+            f.e[x],
+            f.ep[x],
+            f.t[x],
+        );
+        let p_old = self.p[m][c];
         // Jaumann rotation s + dt (W s − s W).
         let sm = [
             [s_old.0[0], s_old.0[3], s_old.0[5]],
@@ -355,16 +401,13 @@ impl StressKernel<'_> {
                 });
             }
         }
-        // SAFETY: index `c` is this task's, as above.
-        unsafe {
-            for k in 0..6 {
-                f.s[k].write(c, s_new.0[k]);
-            }
-            f.e.write(c, e_new);
-            f.ep.write(c, ep_old + rr.plastic_increment);
-            f.t.write(c, t_new);
-            f.rho.write(c, rho_new);
+        for k in 0..6 {
+            f.s[k][x] = s_new.0[k];
         }
+        f.e[x] = e_new;
+        f.ep[x] = ep_old + rr.plastic_increment;
+        f.t[x] = t_new;
+        f.rho[x] = rho_new;
         Ok(rr.plastic_work)
     }
 }

@@ -12,19 +12,8 @@
 use coldspray_simd::from_fn;
 
 use super::corners::{NodeRows, SIGNS};
-use super::stress::StressKernel;
-use crate::par::Shared;
+use super::stress::{CellsChunk, StressKernel};
 use crate::vector::{LANES, Lanes, each, ld};
-
-/// The lanes of `f` at `c ..`.
-///
-/// # Safety
-/// As [`Shared::read`], for every lane.
-#[inline(always)]
-unsafe fn rd(f: Shared<f64>, c: usize) -> Lanes {
-    // SAFETY: the caller's contract covers every lane `c + b`.
-    Lanes::from_fn(|b| unsafe { f.read(c + b) })
-}
 
 /// `a : b` of two symmetric tensors in Voigt order, as [`coldspray_material::SymTensor::dot`].
 #[inline(always)]
@@ -39,15 +28,16 @@ pub(super) struct Done {
 }
 
 impl StressKernel<'_> {
-    /// Stress update of cells `c .. c + LANES`, x-indices `i ..` of the row whose corner
-    /// velocities `nodes` holds, widths `hx[i ..]`, `hy`, `hz`. Material 0 must be the only
-    /// material. Writes the lanes it covers (see the module docs) and only those.
-    ///
-    /// # Safety
-    /// The cells are written by this task only.
+    /// Stress update of cells `c .. c + LANES` (entries `x ..` of `out`), x-indices `i ..`
+    /// of the row whose corner velocities `nodes` holds, widths `hx[i ..]`, `hy`, `hz`.
+    /// Material 0 must be the only material. Writes the lanes it covers (see the module
+    /// docs) and only those.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(super) unsafe fn cells_lanes(
+    pub(super) fn cells_lanes(
         &self,
+        out: &mut CellsChunk,
+        x: usize,
         c: usize,
         i: usize,
         hx: &[f64],
@@ -57,7 +47,7 @@ impl StressKernel<'_> {
     ) -> Done {
         debug_assert_eq!(self.nm, 1);
         let (f, mat, md, st, dt) = (
-            &self.fields[0],
+            &mut out.m[0],
             &self.mats[0],
             &self.moduli[0],
             &self.st,
@@ -68,8 +58,7 @@ impl StressKernel<'_> {
             from_fn(|d| from_fn(|a| Lanes::from_fn(|b| nodes.0[a >> 1][i + b + (a & 1)][d])));
         let h = [ld(hx, i), Lanes::splat(hy), Lanes::splat(hz)];
         let v_cell = h[0] * h[1] * h[2];
-        // SAFETY: cells `c .. c + LANES` are this task's, by the caller's contract.
-        let phi = unsafe { rd(f.phi, c) };
+        let phi = ld(self.phi[0], c);
         // `velocity_gradient`.
         let inv: [Lanes; 3] = from_fn(|j| Lanes::ONE / (h[j] * 4.0));
         let l: [[Lanes; 3]; 3] = from_fn(|r| {
@@ -89,8 +78,7 @@ impl StressKernel<'_> {
             sq = sq.max(v[0][a] * v[0][a] + v[1][a] * v[1][a] + v[2][a] * v[2][a]);
         }
         let vmax = sq.sqrt();
-        // SAFETY: as for `phi`.
-        let rho = unsafe { rd(f.rho, c) };
+        let rho = ld(f.rho, x);
         let eps = st.cutoff_fraction;
         let vm = phi * v_cell;
         let void = Lanes::from_fn(|b| self.void_frac[c + b]) * v_cell;
@@ -147,16 +135,13 @@ impl StressKernel<'_> {
         let qq = compress.select(cs * cl + ell * cq2 * (-evr), Lanes::ZERO);
         let dtc = (ell * st.cfl) / ((qq * qq + cs * cs).sqrt() + qq + vmax);
         // `material_update`, elastic.
-        // SAFETY: as for `phi`.
-        let (s_old, e_old, ep_old, t_old): ([Lanes; 6], _, _, _) = unsafe {
-            (
-                from_fn(|k| rd(f.s[k], c)),
-                rd(f.e, c),
-                rd(f.ep, c),
-                rd(f.t, c),
-            )
-        };
-        let p_old = ld(f.p, c);
+        let (s_old, e_old, ep_old, t_old): ([Lanes; 6], _, _, _) = (
+            from_fn(|k| ld(f.s[k], x)),
+            ld(f.e, x),
+            ld(f.ep, x),
+            ld(f.t, x),
+        );
+        let p_old = ld(self.p[0], c);
         let sm = [
             [s_old[0], s_old[3], s_old[5]],
             [s_old[3], s_old[1], s_old[4]],
@@ -207,23 +192,20 @@ impl StressKernel<'_> {
         let gap = (v_lag - (Lanes::ZERO + v_new)).to_array();
         let qv = ((Lanes::ZERO + q * v_new) / v_lag).to_array();
         let touched = jac.simd_ne(1.0).to_bitmask();
-        // SAFETY: `b < LANES`, and cell `c + b` is this task's, as for `phi`.
-        let out = |b: usize| unsafe {
-            f.vol.write(c + b, vol[b]);
-            f.mass.write(c + b, mass[b]);
-            for k in 0..6 {
-                f.s[k].write(c + b, s_out[k][b]);
-            }
-            f.e.write(c + b, e_out[b]);
-            f.ep.write(c + b, ep_out[b]);
-            f.rho.write(c + b, rho_out[b]);
-            self.void_vol.write(c + b, gap[b].max(0.0));
-            self.qv.write(c + b, qv[b]);
-            self.touched.write(c + b, (touched >> b) & 1 == 1);
-        };
         for b in 0..LANES {
             if (mask >> b) & 1 == 1 {
-                out(b);
+                let y = x + b;
+                f.vol[y] = vol[b];
+                f.mass[y] = mass[b];
+                for k in 0..6 {
+                    f.s[k][y] = s_out[k][b];
+                }
+                f.e[y] = e_out[b];
+                f.ep[y] = ep_out[b];
+                f.rho[y] = rho_out[b];
+                out.void_vol[y] = gap[b].max(0.0);
+                out.qv[y] = qv[b];
+                out.touched[y] = (touched >> b) & 1 == 1;
             }
         }
         Done {
