@@ -34,10 +34,10 @@
 use rayon::prelude::*;
 
 use crate::model::{Model, Parts};
-use crate::par::Shared;
+use crate::par::{SplitMut, par_chunks};
 use crate::state::MAX_MATERIALS;
 
-/// What the pass reads and writes of one material with a cut-off.
+/// What the pass reads of one material with a cut-off.
 #[derive(Clone, Copy)]
 struct Cut<'a> {
     /// Spall strength σ_s (Pa), the density bound below which failure is possible
@@ -48,11 +48,41 @@ struct Cut<'a> {
     eos: coldspray_material::Eos,
     phi: &'a [f64],
     energy: &'a [f64],
-    rho: Shared<'a, f64>,
-    stress: [Shared<'a, f64>; 6],
-    failed: Shared<'a, bool>,
-    vol: Shared<'a, f64>,
     mass: &'a [f64],
+}
+
+/// What the pass writes of one material over one task's plane of cells (entry `x` is
+/// cell `x` of the plane): the Lagrangian volume of every material (read only where it has no
+/// cut-off), the rest only for a material with a cut-off (empty otherwise).
+#[derive(Default)]
+struct CutRow<'a> {
+    rho: &'a mut [f64],
+    stress: [&'a mut [f64]; 6],
+    failed: &'a mut [bool],
+    vol: &'a mut [f64],
+}
+
+impl SplitMut for CutRow<'_> {
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let (rho, rho_b) = self.rho.split(at, len);
+        let (stress, stress_b) = self.stress.split(at, len);
+        let (failed, failed_b) = self.failed.split(at, len);
+        let (vol, vol_b) = self.vol.split(at, len);
+        (
+            CutRow {
+                rho,
+                stress,
+                failed,
+                vol,
+            },
+            CutRow {
+                rho: rho_b,
+                stress: stress_b,
+                failed: failed_b,
+                vol: vol_b,
+            },
+        )
+    }
 }
 
 /// The tensile failure pass (see the module docs): after the stress update, before the
@@ -63,8 +93,10 @@ pub(crate) fn run(model: Model, parts: &mut Parts) -> usize {
         return 0;
     }
     let eps = model.settings.cutoff_fraction;
+    let (n, quiet) = (model.geo.n, &*parts.quiet);
+    let nc = n[0] * n[1] * n[2];
     let mut cuts: [Option<Cut>; MAX_MATERIALS] = [None; MAX_MATERIALS];
-    let mut vols: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
+    let mut rows: [CutRow; MAX_MATERIALS] = Default::default();
     for (m, (f, r)) in parts
         .cells
         .materials
@@ -72,13 +104,12 @@ pub(crate) fn run(model: Model, parts: &mut Parts) -> usize {
         .zip(parts.scratch.remap.iter_mut())
         .enumerate()
     {
+        rows[m].vol = &mut r.vol[..nc];
         let mat = &model.materials[m];
         let Some(strength) = mat.tensile_failure else {
             // Read-only: its Lagrangian volume counts towards the cell's.
-            vols[m] = &r.vol;
             continue;
         };
-        let [s0, s1, s2, s3, s4, s5] = &mut f.stress;
         cuts[m] = Some(Cut {
             strength,
             rho_bound: mat.density * strength.density_ratio_bound(&mat.eos),
@@ -86,87 +117,79 @@ pub(crate) fn run(model: Model, parts: &mut Parts) -> usize {
             eos: mat.eos,
             phi: &f.volume_fraction,
             energy: &f.energy,
-            rho: Shared::new(&mut f.density),
-            stress: [
-                Shared::new(s0),
-                Shared::new(s1),
-                Shared::new(s2),
-                Shared::new(s3),
-                Shared::new(s4),
-                Shared::new(s5),
-            ],
-            failed: Shared::new(&mut f.failed),
-            vol: Shared::new(&mut r.vol),
             mass: &r.mass,
         });
+        let [s0, s1, s2, s3, s4, s5] = &mut f.stress;
+        rows[m].rho = &mut f.density[..nc];
+        rows[m].stress = [
+            &mut s0[..nc],
+            &mut s1[..nc],
+            &mut s2[..nc],
+            &mut s3[..nc],
+            &mut s4[..nc],
+            &mut s5[..nc],
+        ];
+        rows[m].failed = &mut f.failed[..nc];
     }
-    let void = Shared::new(&mut parts.scratch.void_vol);
-    let touched = Shared::new(&mut parts.scratch.touched);
-    let (n, quiet) = (model.geo.n, &*parts.quiet);
-    (0..n[1] * n[2])
-        .into_par_iter()
-        .with_max_len(n[1])
-        .map(|row| {
-            if quiet.cell[row] {
-                return 0;
-            }
-            let first = row * n[0];
+    // Each task owns one plane of x-rows of every field it writes (`par_chunks`).
+    let pieces = (
+        rows,
+        (
+            &mut parts.scratch.void_vol[..nc],
+            &mut parts.scratch.touched[..nc],
+        ),
+    );
+    par_chunks(pieces, nc, n[0] * n[1])
+        .with_max_len(1)
+        .map(|(k, (mut rows, (void, touched)))| {
             let mut count = 0;
-            for c in first..first + n[0] {
-                // Every access below is at index `c`, a cell of row `row`, which this pass
-                // hands to one task (`(0..rows).into_par_iter()`): no other task reads or
-                // writes it during the pass.
-                let vol_of = |m: usize| match &cuts[m] {
-                    // SAFETY: index `c` is this task's (above).
-                    Some(cut) => unsafe { cut.vol.read(c) },
-                    None => vols[m][c],
-                };
-                for cut in cuts.iter().take(nm).flatten() {
-                    // SAFETY: index `c` is this task's (above).
-                    let was = unsafe { cut.failed.read(c) };
-                    if cut.phi[c] < eps {
-                        if was {
-                            // SAFETY: index `c` is this task's (above).
-                            unsafe { cut.failed.write(c, false) };
-                        }
-                        continue;
-                    }
-                    // SAFETY: index `c` is this task's (above).
-                    let rho = unsafe { cut.rho.read(c) };
-                    // The fast path: neither failed before nor below the density bound.
-                    let below = rho < cut.rho_bound;
-                    if !was && !below {
-                        continue;
-                    }
-                    if !was {
-                        let e = cut.rho0 * cut.energy[c];
-                        if !cut.strength.fails(&cut.eos, rho / cut.rho0, e) {
+            for j in 0..n[1] {
+                let row = j + n[1] * k;
+                if quiet.cell[row] {
+                    continue;
+                }
+                for (x, c) in (j * n[0]..(j + 1) * n[0]).zip(row * n[0]..) {
+                    for m in 0..nm {
+                        let Some(cut) = &cuts[m] else { continue };
+                        let w = &mut rows[m];
+                        let was = w.failed[x];
+                        if cut.phi[c] < eps {
+                            if was {
+                                w.failed[x] = false;
+                            }
                             continue;
                         }
-                        count += 1;
-                    }
-                    // SAFETY: index `c` is this task's (above).
-                    unsafe {
-                        for s in &cut.stress {
-                            s.write(c, 0.0);
+                        let rho = w.rho[x];
+                        // The fast path: neither failed before nor below the density bound.
+                        let below = rho < cut.rho_bound;
+                        if !was && !below {
+                            continue;
+                        }
+                        if !was {
+                            let e = cut.rho0 * cut.energy[c];
+                            if !cut.strength.fails(&cut.eos, rho / cut.rho0, e) {
+                                continue;
+                            }
+                            count += 1;
+                        }
+                        for s in w.stress.iter_mut() {
+                            s[x] = 0.0;
                         }
                         if rho < cut.rho0 {
                             // Back to ρ0 at its own mass; the freed volume opens as void.
-                            let v = cut.vol.read(c);
+                            let v = w.vol[x];
                             let v_new = cut.mass[c] / cut.rho0;
-                            cut.vol.write(c, v_new);
-                            void.write(c, void.read(c) + (v - v_new));
-                            cut.rho.write(c, cut.rho0);
+                            w.vol[x] = v_new;
+                            void[x] += v - v_new;
+                            w.rho[x] = cut.rho0;
                         }
-                        touched.write(c, true);
+                        touched[x] = true;
+                        // Healed when the crack has closed: no void left, not in tension.
+                        let (void_c, rho_c) = (void[x], w.rho[x]);
+                        let total = void_c + rows.iter().take(nm).map(|r| r.vol[x]).sum::<f64>();
+                        let closed = void_c <= eps * total && rho_c >= cut.rho0;
+                        rows[m].failed[x] = !closed;
                     }
-                    // Healed when the crack has closed: no void left, not in tension.
-                    // SAFETY: index `c` is this task's (above).
-                    let (void_c, rho_c) = unsafe { (void.read(c), cut.rho.read(c)) };
-                    let total = void_c + (0..nm).map(vol_of).sum::<f64>();
-                    let closed = void_c <= eps * total && rho_c >= cut.rho0;
-                    // SAFETY: index `c` is this task's (above).
-                    unsafe { cut.failed.write(c, !closed) };
                 }
             }
             count
