@@ -34,7 +34,7 @@ use crate::boundary::Boundary;
 use crate::geometry::Geometry;
 use crate::mixture::coupling_fields;
 use crate::model::{Model, Parts};
-use crate::par::{Shared, par_rows};
+use crate::par::{MixedRows, PerChunk, Shared, par_chunks};
 use crate::state::{MAX_MATERIALS, SPECIFIC};
 use crate::sweep::is_mixed;
 use crate::youngs_plic::{Plane, YOUNGS_WEIGHTS};
@@ -85,34 +85,35 @@ pub(crate) fn sweep_cells(model: Model, parts: &mut Parts, d: usize, dt: f64, fi
     // Pass A: current fractions, and which rows hold a mixed cell.
     {
         let void = &parts.scratch.void_vol;
-        let mut fr: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
+        let nc = geo.cell_count();
+        let mut fr: [&mut [f64]; MAX_MATERIALS] = Default::default();
         let mut vols: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
         for (m, r) in parts.scratch.remap.iter_mut().enumerate() {
-            fr[m] = Some(Shared::new(&mut r.frac));
+            fr[m] = &mut r.frac[..nc];
             vols[m] = &r.vol;
         }
         let (n, quiet) = (geo.n, &*parts.quiet);
-        parts
-            .scratch
-            .row_mixed
-            .par_iter_mut()
-            .with_max_len(n[1])
-            .enumerate()
-            .for_each(|(r, mixed)| {
-                let mut any = false;
-                if !quiet.cell[r] {
-                    for c in r * n[0]..(r + 1) * n[0] {
-                        let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
-                        for m in 0..nm {
-                            let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
-                            any |= is_mixed(f);
-                            // SAFETY: cell `c` lies in row `r`, which `row_mixed.par_iter_mut()`
-                            // hands to this task alone.
-                            unsafe { fr[m].as_ref().unwrap().write(c, f) };
+        // Each task owns one plane of x-rows of the fractions and the rows' flags
+        // (`par_chunks`).
+        let pieces = (PerChunk(&mut parts.scratch.row_mixed, n[1]), fr);
+        par_chunks(pieces, nc, n[0] * n[1])
+            .with_max_len(1)
+            .for_each(|(k, (PerChunk(mixed, _), fr))| {
+                for (j, mixed) in mixed.iter_mut().enumerate() {
+                    let r = j + n[1] * k;
+                    let mut any = false;
+                    if !quiet.cell[r] {
+                        for (x, c) in (j * n[0]..(j + 1) * n[0]).zip(r * n[0]..) {
+                            let vtot = void[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
+                            for m in 0..nm {
+                                let f = if vtot > 0.0 { vols[m][c] / vtot } else { 0.0 };
+                                any |= is_mixed(f);
+                                fr[m][x] = f;
+                            }
                         }
                     }
+                    *mixed = any;
                 }
-                *mixed = any;
             });
     }
     // Pass B: Youngs planes in mixed cells, a row to a task over the rows that hold
@@ -126,26 +127,27 @@ pub(crate) fn sweep_cells(model: Model, parts: &mut Parts, d: usize, dt: f64, fi
     let rows = &parts.scratch.mixed_rows;
     for r in parts.scratch.remap.iter_mut() {
         let frac = &r.frac;
-        let plane = Shared::new(&mut r.plane);
-        rows.par_iter().with_max_len(1).for_each(|&row| {
-            let (j, k) = (row % geo.n[1], row / geo.n[1]);
-            let first = geo.cell([0, j, k]);
-            for i in 0..geo.n[0] {
-                let f = frac[first + i];
-                if is_mixed(f) {
-                    let ijk = [i, j, k];
-                    let g = youngs_gradient(geo, frac, ijk);
-                    let normal = [-g[0], -g[1], -g[2]];
-                    let p = match Plane::for_fraction(normal, f, geo.size(ijk)) {
-                        Some(pl) => [pl.normal[0], pl.normal[1], pl.normal[2], pl.alpha],
-                        None => [f64::NAN; 4],
-                    };
-                    // SAFETY: cell `first + i` lies in row `row`, and each row appears once in
-                    // `mixed_rows`, whose entries go to one task each.
-                    unsafe { plane.write(first + i, p) };
+        // Each task owns the planes of one mixed row (`MixedRows` splits them).
+        let planes = MixedRows::new(rows, geo.n[0], &mut r.plane);
+        par_chunks(planes, rows.len(), 1)
+            .with_max_len(1)
+            .for_each(|(_, piece)| {
+                let (row, plane) = piece.first();
+                let (j, k) = (row % geo.n[1], row / geo.n[1]);
+                let first = geo.cell([0, j, k]);
+                for (i, pl) in plane.iter_mut().enumerate() {
+                    let f = frac[first + i];
+                    if is_mixed(f) {
+                        let ijk = [i, j, k];
+                        let g = youngs_gradient(geo, frac, ijk);
+                        let normal = [-g[0], -g[1], -g[2]];
+                        *pl = match Plane::for_fraction(normal, f, geo.size(ijk)) {
+                            Some(pl) => [pl.normal[0], pl.normal[1], pl.normal[2], pl.alpha],
+                            None => [f64::NAN; 4],
+                        };
+                    }
                 }
-            }
-        });
+            });
     }
     // Pass C: fluxes and the update of every cell.
     let mut vol: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
@@ -256,10 +258,11 @@ pub(crate) fn finish_cells(model: Model, parts: &mut Parts) {
     let nm = mats.len();
     let rho0: [f64; MAX_MATERIALS] =
         std::array::from_fn(|m| if m < nm { mats[m].density } else { 1.0 });
-    let touched = Shared::new(&mut parts.scratch.touched);
+    let n = geo.n;
+    let nc = geo.cell_count();
     let void_vol = &parts.scratch.void_vol;
-    let mut phi: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
-    let mut rho: [Option<Shared<f64>>; MAX_MATERIALS] = [None; MAX_MATERIALS];
+    let mut phi: [&mut [f64]; MAX_MATERIALS] = Default::default();
+    let mut rho: [&mut [f64]; MAX_MATERIALS] = Default::default();
     let mut vols: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
     let mut masses: [&[f64]; MAX_MATERIALS] = [&[]; MAX_MATERIALS];
     for (m, (f, r)) in parts
@@ -269,54 +272,59 @@ pub(crate) fn finish_cells(model: Model, parts: &mut Parts) {
         .zip(parts.scratch.remap.iter())
         .enumerate()
     {
-        phi[m] = Some(Shared::new(&mut f.volume_fraction));
-        rho[m] = Some(Shared::new(&mut f.density));
+        phi[m] = &mut f.volume_fraction[..nc];
+        rho[m] = &mut f.density[..nc];
         vols[m] = &r.vol;
         masses[m] = &r.mass;
     }
-    let mf = Shared::new(&mut *parts.material_fraction);
-    let bk = Shared::new(&mut *parts.bulk_modulus);
-    let n = geo.n;
     let quiet = &*parts.quiet;
-    par_rows(&mut parts.cells.void_fraction, n, |j, k, row| {
-        if quiet.cell_row(n, j, k) {
-            return;
-        }
-        let first = n[0] * (j + n[1] * k);
-        for (i, vf) in row.iter_mut().enumerate() {
-            let c = first + i;
-            // SAFETY: cell `c` lies in row `(j, k)`, which `par_rows` hands to this task
-            // alone (every access below is at index `c`).
-            unsafe {
-                if touched.read(c) {
-                    let v = geo.h[0][i] * geo.h[1][j] * geo.h[2][k];
-                    let vsum = void_vol[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
-                    let mut sum_real = 0.0;
-                    for m in 0..nm {
-                        let (pm, rm) = (phi[m].as_ref().unwrap(), rho[m].as_ref().unwrap());
-                        let (vm, mm) = (vols[m][c], masses[m][c]);
-                        if vsum > 0.0 && vm > 0.0 && mm > 0.0 {
-                            let f = vm / vsum;
-                            pm.write(c, f);
-                            rm.write(c, mm / (f * v));
-                            sum_real += f;
-                        } else {
-                            pm.write(c, 0.0);
-                            rm.write(c, rho0[m]);
-                        }
-                    }
-                    *vf = (1.0 - sum_real).max(0.0);
-                    touched.write(c, false);
+    // Each task owns one plane of x-rows of every field it writes (`par_chunks`).
+    let pieces = (
+        (
+            (
+                &mut parts.cells.void_fraction[..nc],
+                &mut parts.scratch.touched[..nc],
+            ),
+            (
+                &mut parts.material_fraction[..nc],
+                &mut parts.bulk_modulus[..nc],
+            ),
+        ),
+        (phi, rho),
+    );
+    par_chunks(pieces, nc, n[0] * n[1])
+        .with_max_len(1)
+        .for_each(|(k, (((void, touched), (mf, bk)), (phi, rho)))| {
+            for j in 0..n[1] {
+                if quiet.cell_row(n, j, k) {
+                    continue;
                 }
-                let (s, kk) = coupling_fields(mats, |m| {
-                    (
-                        phi[m].as_ref().unwrap().read(c),
-                        rho[m].as_ref().unwrap().read(c),
-                    )
-                });
-                mf.write(c, s);
-                bk.write(c, kk);
+                let first = n[0] * (j + n[1] * k);
+                for i in 0..n[0] {
+                    let (c, x) = (first + i, i + n[0] * j);
+                    if touched[x] {
+                        let v = geo.h[0][i] * geo.h[1][j] * geo.h[2][k];
+                        let vsum = void_vol[c] + (0..nm).map(|m| vols[m][c]).sum::<f64>();
+                        let mut sum_real = 0.0;
+                        for m in 0..nm {
+                            let (vm, mm) = (vols[m][c], masses[m][c]);
+                            if vsum > 0.0 && vm > 0.0 && mm > 0.0 {
+                                let f = vm / vsum;
+                                phi[m][x] = f;
+                                rho[m][x] = mm / (f * v);
+                                sum_real += f;
+                            } else {
+                                phi[m][x] = 0.0;
+                                rho[m][x] = rho0[m];
+                            }
+                        }
+                        void[x] = (1.0 - sum_real).max(0.0);
+                        touched[x] = false;
+                    }
+                    let (s, kk) = coupling_fields(mats, |m| (phi[m][x], rho[m][x]));
+                    mf[x] = s;
+                    bk[x] = kk;
+                }
             }
-        }
-    });
+        });
 }

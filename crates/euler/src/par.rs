@@ -117,6 +117,59 @@ impl<A: SplitMut, B: SplitMut> SplitMut for (A, B) {
     }
 }
 
+/// Chosen x-rows of a field of `width` entries per row, one row a chunk: chunk `i` is row
+/// `rows[i]` (`rows` ascending, each row once). Splits between the rows, so each task owns
+/// the entries of its rows.
+pub(crate) struct MixedRows<'a, T> {
+    rows: &'a [usize],
+    width: usize,
+    data: &'a mut [T],
+}
+
+impl<'a, T> MixedRows<'a, T> {
+    /// The rows `rows` of `field`.
+    pub(crate) fn new(rows: &'a [usize], width: usize, field: &'a mut [T]) -> Self {
+        let start = rows.first().map_or(field.len(), |&r| r * width);
+        MixedRows {
+            rows,
+            width,
+            data: &mut field[start..],
+        }
+    }
+
+    /// The first row: its index and its entries.
+    ///
+    /// # Panics
+    /// If there is none.
+    pub(crate) fn first(self) -> (usize, &'a mut [T]) {
+        (self.rows[0], &mut self.data[..self.width])
+    }
+}
+
+impl<T: Send> SplitMut for MixedRows<'_, T> {
+    fn split(self, at: usize, _len: usize) -> (Self, Self) {
+        let at = at.min(self.rows.len());
+        let mid = match self.rows.get(at) {
+            Some(&r) => (r - self.rows[0]) * self.width,
+            None => self.data.len(),
+        };
+        let (a, b) = self.data.split_at_mut(mid);
+        let (ra, rb) = self.rows.split_at(at);
+        (
+            MixedRows {
+                rows: ra,
+                width: self.width,
+                data: a,
+            },
+            MixedRows {
+                rows: rb,
+                width: self.width,
+                data: b,
+            },
+        )
+    }
+}
+
 /// The chunks of `len` items of `data` (whose slices hold `n` items each, a slice past
 /// the end of the used ones holding none) as an indexed parallel iterator of
 /// `(chunk index, the chunk's piece of data)`, scheduled as `par_chunks_mut` is.
@@ -344,19 +397,4 @@ impl<T: Copy> Shared<'_, T> {
         // caller's contract.
         unsafe { *self.ptr.add(i) }
     }
-}
-
-/// Run `f(j, k, row)` for every x-row `(·, j, k)` of an array laid out x-fastest on a
-/// `n[0] × n[1] × n[2]` lattice (cells or nodes), in parallel, with `row` the row's
-/// `n[0]` entries: the loops inside run along x with no index division.
-pub(crate) fn par_rows<T: Send>(
-    out: &mut [T],
-    n: [usize; 3],
-    f: impl Fn(usize, usize, &mut [T]) + Sync + Send,
-) {
-    debug_assert_eq!(out.len(), n[0] * n[1] * n[2]);
-    out.par_chunks_mut(n[0])
-        .with_max_len(n[1])
-        .enumerate()
-        .for_each(|(r, row)| f(r % n[1], r / n[1], row));
 }
