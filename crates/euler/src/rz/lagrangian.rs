@@ -49,7 +49,7 @@ use super::state::field_views;
 use crate::boundary::Boundary;
 use crate::error::EulerError;
 use crate::lagrangian_phase::bulk_viscosity_pressure;
-use crate::par::Shared;
+use crate::par::{CHUNK, par_chunks};
 use crate::state::MAX_MATERIALS;
 use crate::step::StableStep;
 
@@ -397,25 +397,31 @@ impl RzEulerSolver {
         let nm = self.materials.len();
         let sc = &mut self.scratch;
         let views = field_views(&mut sc.lag_vol, &mut sc.lag_mass, &mut self.cells.materials);
-        let void = Shared::new(&mut sc.void_vol);
-        let qv = Shared::new(&mut self.cells.viscous_pressure);
-        outs.par_iter().enumerate().for_each(|(c, o)| {
-            // SAFETY: index `c` is written by this task only (one task per cell of `outs`).
-            unsafe {
-                void.write(c, o.void_vol);
-                qv.write(c, o.q);
-                for (m, w) in views.iter().take(nm).enumerate() {
-                    let (w, mo) = (w.as_ref().unwrap(), &o.m[m]);
-                    w.vol.write(c, mo.vol);
-                    w.mass.write(c, mo.mass);
-                    w.rho.write(c, mo.rho);
-                    w.e.write(c, mo.e);
-                    w.ep.write(c, mo.ep);
-                    w.t.write(c, mo.t);
+        let nc = outs.len();
+        // Each task owns one chunk of `CHUNK` cells of every field it writes (`par_chunks`).
+        let pieces = (
+            views,
+            (
+                &mut sc.void_vol[..nc],
+                &mut self.cells.viscous_pressure[..nc],
+            ),
+        );
+        par_chunks(pieces, nc, CHUNK).for_each(|(ch, (mut views, (void, qv)))| {
+            let first = ch * CHUNK;
+            for (x, o) in outs[first..first + void.len()].iter().enumerate() {
+                void[x] = o.void_vol;
+                qv[x] = o.q;
+                for (w, mo) in views.iter_mut().zip(&o.m).take(nm) {
+                    w.vol[x] = mo.vol;
+                    w.mass[x] = mo.mass;
+                    w.rho[x] = mo.rho;
+                    w.e[x] = mo.e;
+                    w.ep[x] = mo.ep;
+                    w.t[x] = mo.t;
                     for j in 0..4 {
-                        w.s[j].write(c, mo.s[j]);
+                        w.s[j][x] = mo.s[j];
                     }
-                    w.failed.write(c, mo.failed);
+                    w.failed[x] = mo.failed;
                 }
             }
         });

@@ -35,7 +35,7 @@ use super::plic::RingLine;
 use super::solver::RzEulerSolver;
 use super::state::{RZ_SPECIFIC, field_views};
 use crate::boundary::Boundary;
-use crate::par::Shared;
+use crate::par::{CHUNK, par_chunks};
 use crate::state::MAX_MATERIALS;
 use crate::sweep::FULL;
 use crate::van_leer::{limited_slope, van_leer_slope};
@@ -611,27 +611,29 @@ impl RzEulerSolver {
             }
         }
         let views = field_views(&mut sc.lag_vol, &mut sc.lag_mass, &mut self.cells.materials);
-        let void = Shared::new(&mut sc.void_vol);
-        let (flo, fhi, cmn) = (
-            Shared::new(&mut rs.flux_lo),
-            Shared::new(&mut rs.flux_hi),
-            Shared::new(&mut rs.cell_mass_new),
+        let next = &rs.next[..nc];
+        // Each task owns one chunk of `CHUNK` cells of every field it writes (`par_chunks`).
+        let pieces = (
+            (views, &mut sc.void_vol[..nc]),
+            (
+                (&mut rs.flux_lo[..nc], &mut rs.flux_hi[..nc]),
+                &mut rs.cell_mass_new[..nc],
+            ),
         );
-        rs.next[..nc].par_iter().enumerate().for_each(|(c, n)| {
-            let mut mt = 0.0;
-            // SAFETY: index `c` is written by this task only (one task per cell of `next`).
-            unsafe {
-                for (m, w) in views.iter().take(nm).enumerate() {
-                    let w = w.as_ref().unwrap();
-                    w.vol.write(c, n.vol[m]);
-                    w.mass.write(c, n.mass[m]);
+        par_chunks(pieces, nc, CHUNK).for_each(|(ch, ((mut views, void), ((flo, fhi), cmn)))| {
+            let first = ch * CHUNK;
+            for (x, n) in next[first..first + void.len()].iter().enumerate() {
+                let mut mt = 0.0;
+                for (m, w) in views.iter_mut().take(nm).enumerate() {
+                    w.vol[x] = n.vol[m];
+                    w.mass[x] = n.mass[m];
                     mt += n.mass[m];
-                    w.set_specific(c, &n.q[m]);
+                    w.set_specific(x, &n.q[m]);
                 }
-                void.write(c, n.void);
-                flo.write(c, n.flo);
-                fhi.write(c, n.fhi);
-                cmn.write(c, mt);
+                void[x] = n.void;
+                flo[x] = n.flo;
+                fhi[x] = n.fhi;
+                cmn[x] = mt;
             }
         });
     }
@@ -644,46 +646,46 @@ impl RzEulerSolver {
         let sc = &self.scratch;
         let mats = &self.materials;
         let cells = &mut self.cells;
-        let mut views: [Option<FinishViews>; MAX_MATERIALS] = [None; MAX_MATERIALS];
+        let nc = cells.void_fraction.len();
+        let mut views: [FinishViews; MAX_MATERIALS] = Default::default();
         for (w, f) in views.iter_mut().zip(cells.materials.iter_mut()) {
-            *w = Some((
-                Shared::new(&mut f.volume_fraction),
-                Shared::new(&mut f.density),
-                Shared::new(&mut f.failed),
-            ));
+            *w = (
+                (&mut f.volume_fraction[..nc], &mut f.density[..nc]),
+                &mut f.failed[..nc],
+            );
         }
-        cells
-            .void_fraction
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, void)| {
-                let v = g.cell_volume(c % nr, c / nr);
-                let vtot: f64 = sc.void_vol[c] + sc.lag_vol.iter().map(|x| x[c]).sum::<f64>();
-                let mut filled = 0.0;
-                for (m, w) in views.iter().take(nm).enumerate() {
-                    let (phi_w, rho_w, failed_w) = w.as_ref().unwrap();
-                    let (vm, mm) = (sc.lag_vol[m][c], sc.lag_mass[m][c]);
-                    // SAFETY: index `c` is written by this task only (one task per cell).
-                    unsafe {
+        // Each task owns one chunk of `CHUNK` cells of every field it writes (`par_chunks`).
+        par_chunks((&mut cells.void_fraction[..], views), nc, CHUNK).for_each(
+            |(ch, (void, mut views))| {
+                let first = ch * CHUNK;
+                for (x, void) in void.iter_mut().enumerate() {
+                    let c = first + x;
+                    let v = g.cell_volume(c % nr, c / nr);
+                    let vtot: f64 = sc.void_vol[c] + sc.lag_vol.iter().map(|lv| lv[c]).sum::<f64>();
+                    let mut filled = 0.0;
+                    for (m, ((phi_w, rho_w), failed_w)) in views.iter_mut().take(nm).enumerate() {
+                        let (vm, mm) = (sc.lag_vol[m][c], sc.lag_mass[m][c]);
                         if vtot > 0.0 && vm > 0.0 && mm > 0.0 {
                             let phi = vm / vtot;
-                            phi_w.write(c, phi);
-                            rho_w.write(c, mm / (phi * v));
+                            phi_w[x] = phi;
+                            rho_w[x] = mm / (phi * v);
                             filled += phi;
                         } else {
-                            phi_w.write(c, 0.0);
-                            rho_w.write(c, mats[m].density);
-                            failed_w.write(c, false);
+                            phi_w[x] = 0.0;
+                            rho_w[x] = mats[m].density;
+                            failed_w[x] = false;
                         }
                     }
+                    *void = (1.0 - filled).max(0.0);
                 }
-                *void = (1.0 - filled).max(0.0);
-            });
+            },
+        );
     }
 }
 
-/// Volume fraction, density and failure flag of one material, written by the final pass.
-type FinishViews<'a> = (Shared<'a, f64>, Shared<'a, f64>, Shared<'a, bool>);
+/// Volume fraction, density and failure flag of one material over one task's chunk of
+/// cells, written by the final pass.
+type FinishViews<'a> = ((&'a mut [f64], &'a mut [f64]), &'a mut [bool]);
 
 /// `½ Σ m |v|²` (J).
 fn kinetic(m: &[f64], v: &[[f64; 2]]) -> f64 {

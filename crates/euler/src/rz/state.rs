@@ -1,20 +1,22 @@
 //! The state of the r–z solver, as structures of flat arrays.
 
-use crate::par::Shared;
+use crate::par::SplitMut;
 use crate::state::MAX_MATERIALS;
 
-/// Views of one material's cell fields (and its Lagrangian volume and mass) for a parallel
-/// loop in which each cell is written by one task only.
-#[derive(Clone, Copy)]
+/// One material's cell fields (and its Lagrangian volume and mass) over the cells of one
+/// task's chunk of a parallel loop (entry `x` is cell `x` of the chunk; empty for a
+/// material past the last). The chunks are split by [`SplitMut`], so each task owns its
+/// cells.
+#[derive(Default)]
 pub(crate) struct FieldViews<'a> {
-    pub vol: Shared<'a, f64>,
-    pub mass: Shared<'a, f64>,
-    pub rho: Shared<'a, f64>,
-    pub e: Shared<'a, f64>,
-    pub ep: Shared<'a, f64>,
-    pub t: Shared<'a, f64>,
-    pub s: [Shared<'a, f64>; 4],
-    pub failed: Shared<'a, bool>,
+    pub vol: &'a mut [f64],
+    pub mass: &'a mut [f64],
+    pub rho: &'a mut [f64],
+    pub e: &'a mut [f64],
+    pub ep: &'a mut [f64],
+    pub t: &'a mut [f64],
+    pub s: [&'a mut [f64]; 4],
+    pub failed: &'a mut [bool],
 }
 
 impl<'a> FieldViews<'a> {
@@ -26,54 +28,78 @@ impl<'a> FieldViews<'a> {
     ) -> Self {
         let [s0, s1, s2, s3] = &mut f.stress;
         FieldViews {
-            vol: Shared::new(vol),
-            mass: Shared::new(mass),
-            rho: Shared::new(&mut f.density),
-            e: Shared::new(&mut f.energy),
-            ep: Shared::new(&mut f.plastic_strain),
-            t: Shared::new(&mut f.temperature),
-            s: [
-                Shared::new(s0),
-                Shared::new(s1),
-                Shared::new(s2),
-                Shared::new(s3),
-            ],
-            failed: Shared::new(&mut f.failed),
+            vol,
+            mass,
+            rho: &mut f.density,
+            e: &mut f.energy,
+            ep: &mut f.plastic_strain,
+            t: &mut f.temperature,
+            s: [s0, s1, s2, s3],
+            failed: &mut f.failed,
         }
     }
 
-    /// Write the specific quantities of cell `c` (advection order).
-    ///
-    /// # Safety
-    /// No other task may touch index `c` of these fields during the loop.
+    /// Write the specific quantities of entry `x` (advection order).
     #[inline]
-    pub(crate) unsafe fn set_specific(&self, c: usize, q: &[f64; RZ_SPECIFIC]) {
-        // SAFETY: the caller's contract.
-        unsafe {
-            self.e.write(c, q[0]);
-            self.ep.write(c, q[1]);
-            self.t.write(c, q[2]);
-            for k in 0..4 {
-                self.s[k].write(c, q[3 + k]);
-            }
+    pub(crate) fn set_specific(&mut self, x: usize, q: &[f64; RZ_SPECIFIC]) {
+        self.e[x] = q[0];
+        self.ep[x] = q[1];
+        self.t[x] = q[2];
+        for k in 0..4 {
+            self.s[k][x] = q[3 + k];
         }
     }
 }
 
-/// The views of every material (`None` past the last).
+impl SplitMut for FieldViews<'_> {
+    fn split(self, at: usize, len: usize) -> (Self, Self) {
+        let (vol, vol_b) = self.vol.split(at, len);
+        let (mass, mass_b) = self.mass.split(at, len);
+        let (rho, rho_b) = self.rho.split(at, len);
+        let (e, e_b) = self.e.split(at, len);
+        let (ep, ep_b) = self.ep.split(at, len);
+        let (t, t_b) = self.t.split(at, len);
+        let (s, s_b) = self.s.split(at, len);
+        let (failed, failed_b) = self.failed.split(at, len);
+        (
+            FieldViews {
+                vol,
+                mass,
+                rho,
+                e,
+                ep,
+                t,
+                s,
+                failed,
+            },
+            FieldViews {
+                vol: vol_b,
+                mass: mass_b,
+                rho: rho_b,
+                e: e_b,
+                ep: ep_b,
+                t: t_b,
+                s: s_b,
+                failed: failed_b,
+            },
+        )
+    }
+}
+
+/// The views of every material (empty past the last).
 pub(crate) fn field_views<'a>(
     vol: &'a mut [Vec<f64>],
     mass: &'a mut [Vec<f64>],
     fields: &'a mut [RzMaterialFields],
-) -> [Option<FieldViews<'a>>; MAX_MATERIALS] {
-    let mut out = [None; MAX_MATERIALS];
+) -> [FieldViews<'a>; MAX_MATERIALS] {
+    let mut out: [FieldViews; MAX_MATERIALS] = Default::default();
     for (m, ((v, ms), f)) in vol
         .iter_mut()
         .zip(mass.iter_mut())
         .zip(fields.iter_mut())
         .enumerate()
     {
-        out[m] = Some(FieldViews::new(v, ms, f));
+        out[m] = FieldViews::new(v, ms, f);
     }
     out
 }
