@@ -16,12 +16,12 @@ use rayon::prelude::*;
 pub(crate) const CHUNK: usize = 2048;
 
 /// A slice written from a parallel loop where each index is written by one task only,
-/// for the loops whose tasks own cells or nodes that do not form one contiguous piece per
-/// task of every array they write (several materials' fields per cell, the nodes of a
-/// sheet of lines across the sweep): there the disjointness is the loop's, not the
-/// type's. Every access checks its index against the slice (in release builds too: the
-/// check measured free), so the one thing a caller must show is that no other task reads
-/// or writes the same index during the loop.
+/// for the sweeps of the remap (cells and nodes), whose tasks own a sheet of lines across
+/// the sweep: a sheet is strided in memory in the sweep along z (and the end faces in the
+/// sweep along y), so there the disjointness is the loop's, not the type's (the loops
+/// whose pieces are contiguous split their slices instead, [`par_chunks`]). Every access
+/// checks its index against the slice (in release builds too), so the one thing a caller
+/// must show is that no other task reads or writes the same index during the loop.
 #[derive(Clone, Copy)]
 pub(crate) struct Shared<'a, T> {
     ptr: *mut T,
@@ -396,5 +396,61 @@ impl<T: Copy> Shared<'_, T> {
         // SAFETY: `i` is in bounds (checked above), and no other task writes it, by the
         // caller's contract.
         unsafe { *self.ptr.add(i) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each chunk arrives once, with its index and exactly its entries of every slice (the
+    /// last chunk short), also when rayon runs pieces of several chunks sequentially.
+    #[test]
+    fn par_chunks_hands_each_task_its_chunk_of_every_slice() {
+        let (n, len): (usize, usize) = (1003, 10);
+        let chunks = n.div_ceil(len);
+        let mut a = vec![0usize; n];
+        let mut b = vec![[0.0f64; 2]; n];
+        let mut count = vec![0u32; chunks];
+        // A slice of a material past the last holds nothing.
+        let empty: &mut [f64] = &mut [];
+        let data = ((&mut a[..], &mut b[..]), (PerChunk(&mut count, 1), empty));
+        let seen: usize = par_chunks(data, n, len)
+            .map(|(ch, ((a, b), (PerChunk(count, _), empty)))| {
+                assert_eq!(a.len(), len.min(n - ch * len));
+                assert!(empty.is_empty());
+                for (x, (a, b)) in a.iter_mut().zip(b.iter_mut()).enumerate() {
+                    *a = ch * len + x;
+                    b[1] = 1.0;
+                }
+                count[0] += 1;
+                1
+            })
+            .sum();
+        assert_eq!(seen, chunks);
+        assert!(count.iter().all(|&c| c == 1));
+        assert!(a.iter().enumerate().all(|(i, &v)| v == i));
+        assert!(b.iter().all(|r| r[1] == 1.0));
+    }
+
+    /// The rows of a `MixedRows` go one to a task, each with its own entries.
+    #[test]
+    fn mixed_rows_hand_each_task_its_row() {
+        let width = 7;
+        let mut field = vec![0usize; width * 20];
+        let rows = [1, 2, 5, 11, 19];
+        par_chunks(MixedRows::new(&rows, width, &mut field), rows.len(), 1)
+            .with_max_len(1)
+            .for_each(|(i, piece)| {
+                let (row, entries) = piece.first();
+                assert_eq!(row, rows[i]);
+                for e in entries.iter_mut() {
+                    *e += row + 1;
+                }
+            });
+        for (i, &v) in field.iter().enumerate() {
+            let row = i / width;
+            assert_eq!(v, if rows.contains(&row) { row + 1 } else { 0 });
+        }
     }
 }
