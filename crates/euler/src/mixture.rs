@@ -21,6 +21,54 @@ pub(crate) fn coupling_fields(mats: &[Material], at: impl Fn(usize) -> (f64, f64
     (s, kk)
 }
 
+/// Volumetric closure of a cell of volume `v_cell` holding `v_void` of void, whose
+/// Lagrangian step changes its volume by the factor `jac`: the ratios `r_m = V_m' / V_m` of
+/// the materials (volumes `vm`, densities `rho`; `active` where above the cut-off
+/// fraction `cutoff`). A cell with void closes its void first and its materials take the
+/// rest of a compression; in an expansion its materials relax towards their reference
+/// densities in proportion to their volumes and the void takes the rest. A cell without
+/// void (at most `cutoff` of it) strains every material alike.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn volume_ratios(
+    mats: &[Material],
+    cutoff: f64,
+    v_void: f64,
+    v_cell: f64,
+    jac: f64,
+    active: &[bool; MAX_MATERIALS],
+    vm: &[f64; MAX_MATERIALS],
+    rho: &[f64; MAX_MATERIALS],
+) -> [f64; MAX_MATERIALS] {
+    let nm = mats.len();
+    let v_active: f64 = (0..nm).filter(|&m| active[m]).map(|m| vm[m]).sum();
+    let dv = v_cell * (jac - 1.0);
+    let mut r = [1.0; MAX_MATERIALS];
+    if v_void > cutoff * v_cell {
+        if v_active > 0.0 {
+            if dv <= 0.0 {
+                let rem = dv - dv.max(-v_void);
+                for m in 0..nm {
+                    if active[m] {
+                        r[m] = 1.0 + rem / v_active;
+                    }
+                }
+            } else {
+                for m in 0..nm {
+                    if active[m] {
+                        let share = dv * vm[m] / v_active;
+                        let cap = (vm[m] * (rho[m] / mats[m].density - 1.0)).max(0.0);
+                        r[m] = 1.0 + share.min(cap) / vm[m];
+                    }
+                }
+            }
+        }
+    } else {
+        r = [jac; MAX_MATERIALS];
+    }
+    r
+}
+
 /// Longitudinal sound speed `sqrt((K_t + 4G/3)/ρ)` at density `rho` (m/s).
 #[inline]
 pub(crate) fn sound_speed(m: &Material, rho: f64) -> f64 {

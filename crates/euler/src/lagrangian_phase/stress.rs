@@ -6,7 +6,7 @@ use coldspray_material::{Material, ReturnMapping, ReturnSettings, SymTensor, rad
 
 use super::corners::{max_speed, velocity_divergence, velocity_gradient};
 use crate::error::EulerError;
-use crate::mixture::Moduli;
+use crate::mixture::{Moduli, volume_ratios};
 use crate::par::SplitMut;
 use crate::settings::EulerSettings;
 use crate::state::MAX_MATERIALS;
@@ -181,7 +181,8 @@ impl StressKernel<'_> {
         let eps = self.st.cutoff_fraction;
         let active: [bool; MAX_MATERIALS] = std::array::from_fn(|m| m < nm && phi[m] >= eps);
         let vm: [f64; MAX_MATERIALS] = std::array::from_fn(|m| phi[m] * v_cell);
-        let r = self.volume_ratios(c, v_cell, jac, &active, &vm, &rho);
+        let v_void = self.void_frac[c] * v_cell;
+        let r = volume_ratios(self.mats, eps, v_void, v_cell, jac, &active, &vm, &rho);
         let d_dev = {
             let m3 = div / 3.0;
             SymTensor([
@@ -243,46 +244,6 @@ impl StressKernel<'_> {
         out.qv[x] = q_sum / v_lag;
         out.touched[x] = changed;
         (outcome, wp_sum)
-    }
-
-    /// Volumetric closure of cell `c`: the ratios `r_m = V_m' / V_m` of the materials.
-    pub(super) fn volume_ratios(
-        &self,
-        c: usize,
-        v_cell: f64,
-        jac: f64,
-        active: &[bool; MAX_MATERIALS],
-        vm: &[f64; MAX_MATERIALS],
-        rho: &[f64; MAX_MATERIALS],
-    ) -> [f64; MAX_MATERIALS] {
-        let (nm, eps) = (self.nm, self.st.cutoff_fraction);
-        let v_active: f64 = (0..nm).filter(|&m| active[m]).map(|m| vm[m]).sum();
-        let v_void = self.void_frac[c] * v_cell;
-        let dv = v_cell * (jac - 1.0);
-        let mut r = [1.0; MAX_MATERIALS];
-        if v_void > eps * v_cell {
-            if v_active > 0.0 {
-                if dv <= 0.0 {
-                    let rem = dv - dv.max(-v_void);
-                    for m in 0..nm {
-                        if active[m] {
-                            r[m] = 1.0 + rem / v_active;
-                        }
-                    }
-                } else {
-                    for m in 0..nm {
-                        if active[m] {
-                            let share = dv * vm[m] / v_active;
-                            let cap = (vm[m] * (rho[m] / self.mats[m].density - 1.0)).max(0.0);
-                            r[m] = 1.0 + share.min(cap) / vm[m];
-                        }
-                    }
-                }
-            }
-        } else {
-            r = [jac; MAX_MATERIALS];
-        }
-        r
     }
 
     /// Jaumann rotation, radial return, energy and temperature of material `m` in cell `c`

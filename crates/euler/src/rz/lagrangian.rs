@@ -49,6 +49,7 @@ use super::state::field_views;
 use crate::boundary::Boundary;
 use crate::error::EulerError;
 use crate::lagrangian_phase::bulk_viscosity_pressure;
+use crate::mixture::volume_ratios;
 use crate::par::{CHUNK, par_chunks};
 use crate::state::MAX_MATERIALS;
 use crate::step::StableStep;
@@ -496,7 +497,9 @@ impl RzEulerSolver {
         let active: [bool; MAX_MATERIALS] = std::array::from_fn(|m| m < nm && phi[m] >= eps);
         let vm: [f64; MAX_MATERIALS] = std::array::from_fn(|m| phi[m] * v_cell);
         let rho: [f64; MAX_MATERIALS] = std::array::from_fn(|m| out.m[m].rho);
-        let ratios = self.volume_ratios(
+        let ratios = volume_ratios(
+            &self.materials,
+            eps,
             cells.void_fraction[c] * v_cell,
             v_cell,
             jac,
@@ -559,47 +562,6 @@ impl RzEulerSolver {
         out.void_vol = (v_lag - v_new_sum).max(0.0);
         out.q = q_sum / v_lag;
         out.torn = self.tensile_failure(out, nm);
-    }
-
-    /// Volumetric closure of a cell holding `v_void` of void: the ratios `r_m = V_m'/V_m`
-    /// (the rule of the 3D cell, [`crate::lagrangian_phase`]).
-    fn volume_ratios(
-        &self,
-        v_void: f64,
-        v_cell: f64,
-        jac: f64,
-        active: &[bool; MAX_MATERIALS],
-        vm: &[f64; MAX_MATERIALS],
-        rho: &[f64; MAX_MATERIALS],
-    ) -> [f64; MAX_MATERIALS] {
-        let nm = self.materials.len();
-        let eps = self.settings.cutoff_fraction;
-        let v_active: f64 = (0..nm).filter(|&m| active[m]).map(|m| vm[m]).sum();
-        let dv = v_cell * (jac - 1.0);
-        let mut r = [1.0; MAX_MATERIALS];
-        if v_void > eps * v_cell {
-            if v_active > 0.0 {
-                if dv <= 0.0 {
-                    let rem = dv - dv.max(-v_void);
-                    for m in 0..nm {
-                        if active[m] {
-                            r[m] = 1.0 + rem / v_active;
-                        }
-                    }
-                } else {
-                    for m in 0..nm {
-                        if active[m] {
-                            let share = dv * vm[m] / v_active;
-                            let cap = (vm[m] * (rho[m] / self.materials[m].density - 1.0)).max(0.0);
-                            r[m] = 1.0 + share.min(cap) / vm[m];
-                        }
-                    }
-                }
-            }
-        } else {
-            r = [jac; MAX_MATERIALS];
-        }
-        r
     }
 
     /// Jaumann rotation (spin `w = W_rz`), radial return, energy and temperature of material
