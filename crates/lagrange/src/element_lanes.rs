@@ -16,7 +16,7 @@ use coldspray_simd::{F64x4, from_fn};
 
 use crate::element::{self, Context, ElementEnergy, Flow, State, YieldCache};
 use crate::error::LagrangeError;
-use crate::hex8::TABLE;
+use crate::hex8::{gradient_of as gradient, nodes};
 use crate::hourglass::BASE;
 use crate::settings::{HourglassForm, StressRate};
 use crate::stress_rate::Mat3;
@@ -134,28 +134,6 @@ fn add_scaled(a: &Sym, b: &Sym, k: L) -> Sym {
     from_fn(|i| b[i].mul_add(k, a[i]))
 }
 
-/// [`crate::hex8::gradient`] on the lanes.
-#[inline(always)]
-fn gradient(x: &[[L; 3]; 8]) -> ([[L; 3]; 8], L) {
-    let table = &*TABLE;
-    let mut b = [[L::ZERO; 3]; 8];
-    for (a, ba) in b.iter_mut().enumerate() {
-        let mut s = [L::ZERO; 3];
-        for t in &table.terms[a] {
-            let (p, q) = (&x[t.b], &x[t.c]);
-            s[0] += (p[1] * q[2] - q[1] * p[2]) * t.coef;
-            s[1] += (p[2] * q[0] - q[2] * p[0]) * t.coef;
-            s[2] += (p[0] * q[1] - q[0] * p[1]) * t.coef;
-        }
-        *ba = s;
-    }
-    let mut v = L::ZERO;
-    for a in 0..8 {
-        v += x[a][0] * b[a][0];
-    }
-    (b, v)
-}
-
 /// [`crate::hex8::characteristic_length`] on the lanes.
 #[inline(always)]
 fn characteristic_length(x: &[[L; 3]; 8], volume: L) -> L {
@@ -195,8 +173,8 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     let lane = |b: usize| b.min(n - 1);
     let conn: [[usize; 8]; LANES] = from_fn(|b| batch.connectivity[lane(b)]);
     let node = |field: &[[f64; 3]], a: usize, d: usize| L::from_fn(|b| field[conn[b][a]][d]);
-    let x: [[L; 3]; 8] = from_fn(|a| from_fn(|d| node(ctx.positions, a, d)));
-    let v: [[L; 3]; 8] = from_fn(|a| from_fn(|d| node(ctx.velocities, a, d)));
+    let x: [[L; 3]; 8] = nodes!(|a| from_fn(|d| node(ctx.positions, a, d)));
+    let v: [[L; 3]; 8] = nodes!(|a| from_fn(|d| node(ctx.velocities, a, d)));
     let dt = ctx.dt;
     let (b, volume) = gradient(&x);
     let mut bad = !volume.simd_gt(0.0) | volume.abs().simd_eq(f64::INFINITY);
@@ -215,11 +193,11 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
         bad |= !vm.simd_gt(0.0) | vm.abs().simd_eq(f64::INFINITY);
         mid_volume = vm;
         let inv = L::ONE / vm;
-        for a in 0..8 {
-            for i in 0..3 {
-                for j in 0..3 {
-                    l[i][j] += v[a][i] * bm[a][j] * inv;
-                }
+        // Entry by entry, each the scalar kernel's sum over the nodes in node order.
+        for i in 0..3 {
+            for j in 0..3 {
+                let t: [L; 8] = nodes!(|a| v[a][i] * bm[a][j] * inv);
+                l[i][j] = L::ZERO + t[0] + t[1] + t[2] + t[3] + t[4] + t[5] + t[6] + t[7];
             }
         }
     }
@@ -308,82 +286,68 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
 
     let (sxx, syy, szz) = (stress[0] - q, stress[1] - q, stress[2] - q);
     let s = &stress;
-    let mut forces = [[L::ZERO; 3]; 8];
-    let mut norm2 = L::ZERO;
-    for a in 0..8 {
-        let ba = b[a];
-        forces[a] = [
-            sxx * ba[0] + s[3] * ba[1] + s[5] * ba[2],
-            s[3] * ba[0] + syy * ba[1] + s[4] * ba[2],
-            s[5] * ba[0] + s[4] * ba[1] + szz * ba[2],
-        ];
-        norm2 += ba[0] * ba[0] + ba[1] * ba[1] + ba[2] * ba[2];
-    }
     let hg = &ctx.settings.hourglass;
-    let mut hg_state: [[L; 3]; 4] =
-        from_fn(|al| from_fn(|i| per(n, |b| batch.hourglass[b][al][i])));
+    let stiffness = hg.form == HourglassForm::Stiffness;
+    let mut hg_state = [[L::ZERO; 3]; 4];
     let mut hg_work = L::ZERO;
+    let mut qg = [[L::ZERO; 3]; 4];
+    let mut gamma = [[L::ZERO; 8]; 4];
     if hg.coefficient > 0.0 {
-        // Shape vectors (`hourglass::shape_vectors`).
-        let inv_v = L::ONE / volume;
-        let mut gamma: [[L; 8]; 4] = from_fn(|al| from_fn(|a| L::splat(BASE[al][a])));
-        for (alpha, ga) in gamma.iter_mut().enumerate() {
-            let mut h = [L::ZERO; 3];
-            for a in 0..8 {
-                for i in 0..3 {
-                    h[i] += x[a][i] * BASE[alpha][a];
-                }
-            }
-            for i in 0..3 {
-                h[i] *= inv_v;
-            }
-            for a in 0..8 {
-                ga[a] -= h[0] * b[a][0] + h[1] * b[a][1] + h[2] * b[a][2];
-            }
-        }
+        gamma = shape_vectors(&x, &b, volume);
+        let qdot = [
+            rates(&gamma[0], &v),
+            rates(&gamma[1], &v),
+            rates(&gamma[2], &v),
+            rates(&gamma[3], &v),
+        ];
         // Generalised forces (`hourglass::add_forces`).
         let kappa = hg.coefficient;
-        let mut qdot = [[L::ZERO; 3]; 4];
-        for alpha in 0..4 {
-            for a in 0..8 {
+        if stiffness {
+            let mut norm2 = L::ZERO;
+            for ba in &b {
+                norm2 += ba[0] * ba[0] + ba[1] * ba[1] + ba[2] * ba[2];
+            }
+            hg_state = from_fn(|al| from_fn(|i| per(n, |k| batch.hourglass[k][al][i])));
+            let k = L::splat(0.5 * kappa * ctx.dilatational_modulus) * norm2 / volume;
+            for alpha in 0..4 {
                 for i in 0..3 {
-                    qdot[alpha][i] += gamma[alpha][a] * v[a][i];
+                    let old = hg_state[alpha][i];
+                    let new = old + k * qdot[alpha][i] * dt;
+                    hg_state[alpha][i] = new;
+                    hg_work += (old + new) * 0.5 * qdot[alpha][i] * dt;
+                }
+            }
+            qg = hg_state;
+        } else {
+            let cb = volume.map(f64::cbrt);
+            let ah = density * c * kappa * (cb * cb) / 4.0;
+            for alpha in 0..4 {
+                for i in 0..3 {
+                    qg[alpha][i] = ah * qdot[alpha][i];
+                    hg_work += qg[alpha][i] * qdot[alpha][i] * dt;
                 }
             }
         }
-        let qg = match hg.form {
-            HourglassForm::Viscous => {
-                let cb = volume.map(f64::cbrt);
-                let ah = density * c * kappa * (cb * cb) / 4.0;
-                let mut q = [[L::ZERO; 3]; 4];
-                for alpha in 0..4 {
-                    for i in 0..3 {
-                        q[alpha][i] = ah * qdot[alpha][i];
-                        hg_work += q[alpha][i] * qdot[alpha][i] * dt;
-                    }
-                }
-                q
-            }
-            HourglassForm::Stiffness => {
-                let k = L::splat(0.5 * kappa * ctx.dilatational_modulus) * norm2 / volume;
-                for alpha in 0..4 {
-                    for i in 0..3 {
-                        let old = hg_state[alpha][i];
-                        let new = old + k * qdot[alpha][i] * dt;
-                        hg_state[alpha][i] = new;
-                        hg_work += (old + new) * 0.5 * qdot[alpha][i] * dt;
-                    }
-                }
-                hg_state
-            }
-        };
-        for a in 0..8 {
-            for i in 0..3 {
-                let mut f = L::ZERO;
-                for alpha in 0..4 {
-                    f += qg[alpha][i] * gamma[alpha][a];
-                }
-                forces[a][i] += f;
+    }
+    // Nodal forces `(σ − q I) b_a` plus `Σ_α Q_αi γ_αa`, one coordinate at a time.
+    let with_hourglass = hg.coefficient > 0.0;
+    let mut forces = [[L::ZERO; 8]; 3];
+    let rows = [[sxx, s[3], s[5]], [s[3], syy, s[4]], [s[5], s[4], szz]];
+    for (fi, row) in forces.iter_mut().zip(&rows) {
+        *fi = nodes!(|a| row[0] * b[a][0] + row[1] * b[a][1] + row[2] * b[a][2]);
+    }
+    if with_hourglass {
+        for (i, fi) in forces.iter_mut().enumerate() {
+            let q = [qg[0][i], qg[1][i], qg[2][i], qg[3][i]];
+            let h: [L; 8] = nodes!(|a| {
+                L::ZERO
+                    + q[0] * gamma[0][a]
+                    + q[1] * gamma[1][a]
+                    + q[2] * gamma[2][a]
+                    + q[3] * gamma[3][a]
+            });
+            for (f, h) in fi.iter_mut().zip(h) {
+                *f += h;
             }
         }
     }
@@ -415,16 +379,67 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
             e.plastic = f.plastic;
             batch.yield_cache[k] = f.cache;
         }
-        if hg.coefficient > 0.0 && hg.form == HourglassForm::Stiffness {
+        if with_hourglass && stiffness {
             batch.hourglass[k] = from_fn(|al| from_fn(|i| hg_state[al][i].0[k]));
         }
-        batch.forces[k] = from_fn(|a| from_fn(|i| forces[a][i].0[k]));
+        batch.forces[k] = from_fn(|a| from_fn(|i| forces[i][a].0[k]));
         batch.dt[k] = dt_e.0[k];
         if (dt_e.0[k], first + k) < best {
             best = (dt_e.0[k], first + k);
         }
     }
     Some(best)
+}
+
+/// `Σ_a Γ_αa x_ai` of hourglass mode `ALPHA`, in node order: `Γ = ±1`, so each term is
+/// an addition or a subtraction of `x_ai` (the same numbers as the products by `±1`).
+#[inline(always)]
+fn base_dot<const ALPHA: usize>(x: &[[L; 3]; 8], i: usize) -> L {
+    let mut h = L::ZERO;
+    for (a, xa) in x.iter().enumerate() {
+        h = if BASE[ALPHA][a] > 0.0 {
+            h + xa[i]
+        } else {
+            h - xa[i]
+        };
+    }
+    h
+}
+
+/// Row `ALPHA` of [`crate::hourglass::shape_vectors`] on the lanes.
+#[inline(always)]
+fn shape_row<const ALPHA: usize>(x: &[[L; 3]; 8], b: &[[L; 3]; 8], inv_v: L) -> [L; 8] {
+    let h = [
+        base_dot::<ALPHA>(x, 0) * inv_v,
+        base_dot::<ALPHA>(x, 1) * inv_v,
+        base_dot::<ALPHA>(x, 2) * inv_v,
+    ];
+    nodes!(|a| L::splat(BASE[ALPHA][a]) - (h[0] * b[a][0] + h[1] * b[a][1] + h[2] * b[a][2]))
+}
+
+/// [`crate::hourglass::shape_vectors`] on the lanes.
+#[inline(always)]
+fn shape_vectors(x: &[[L; 3]; 8], b: &[[L; 3]; 8], volume: L) -> [[L; 8]; 4] {
+    let inv_v = L::ONE / volume;
+    [
+        shape_row::<0>(x, b, inv_v),
+        shape_row::<1>(x, b, inv_v),
+        shape_row::<2>(x, b, inv_v),
+        shape_row::<3>(x, b, inv_v),
+    ]
+}
+
+/// The hourglass rates `q̇_αi = Σ_a γ_αa v_ai` of one mode, in node order.
+#[inline(always)]
+fn rates(gamma: &[L; 8], v: &[[L; 3]; 8]) -> [L; 3] {
+    [rate(gamma, v, 0), rate(gamma, v, 1), rate(gamma, v, 2)]
+}
+
+/// `q̇_αi` of one mode and coordinate `i`.
+#[inline(always)]
+fn rate(gamma: &[L; 8], v: &[[L; 3]; 8], i: usize) -> L {
+    let t: [L; 8] = nodes!(|a| gamma[a] * v[a][i]);
+    L::ZERO + t[0] + t[1] + t[2] + t[3] + t[4] + t[5] + t[6] + t[7]
 }
 
 /// [`crate::stress_rate::jaumann`] on the lanes.
