@@ -124,20 +124,12 @@ fn stress_update(model: Model, parts: &mut Parts, dt: f64) -> (CellOutcome, f64)
     {
         phi[m] = &f.volume_fraction;
         p[m] = &r.pressure;
-        let [s0, s1, s2, s3, s4, s5] = &mut f.stress;
         out.m[m] = MatChunk {
             rho: &mut f.density[..nc],
             e: &mut f.energy[..nc],
             ep: &mut f.plastic_strain[..nc],
             t: &mut f.temperature[..nc],
-            s: [
-                &mut s0[..nc],
-                &mut s1[..nc],
-                &mut s2[..nc],
-                &mut s3[..nc],
-                &mut s4[..nc],
-                &mut s5[..nc],
-            ],
+            s: f.stress.each_mut().map(|s| &mut s[..nc]),
             vol: &mut r.vol[..nc],
             mass: &mut r.mass[..nc],
         };

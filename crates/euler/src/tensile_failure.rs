@@ -119,16 +119,8 @@ pub(crate) fn run(model: Model, parts: &mut Parts) -> usize {
             energy: &f.energy,
             mass: &r.mass,
         });
-        let [s0, s1, s2, s3, s4, s5] = &mut f.stress;
         rows[m].rho = &mut f.density[..nc];
-        rows[m].stress = [
-            &mut s0[..nc],
-            &mut s1[..nc],
-            &mut s2[..nc],
-            &mut s3[..nc],
-            &mut s4[..nc],
-            &mut s5[..nc],
-        ];
+        rows[m].stress = f.stress.each_mut().map(|s| &mut s[..nc]);
         rows[m].failed = &mut f.failed[..nc];
     }
     // Each task owns one plane of x-rows of every field it writes (`par_chunks`).

@@ -487,14 +487,8 @@ mod tests {
     fn run(lanes: bool, form: HourglassForm, threads: usize) -> (String, usize) {
         let h = 1e-5;
         let mut mesh = HexMesh::block([5, 5, 3], [5.0 * h, 5.0 * h, 3.0 * h]);
-        // A seeded linear congruential generator: the same mesh every run.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut random = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        // The same mesh every run.
+        let mut random = crate::testing::uniform(0x2545_f491_4f6c_dd1du64);
         for x in &mut mesh.nodes {
             for c in x.iter_mut() {
                 *c += 0.25 * h * random();

@@ -373,13 +373,7 @@ mod tests {
 
     #[test]
     fn gradient_gives_the_bits_of_the_node_by_node_sums() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut random = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut random = crate::testing::uniform(0x9e37_79b9_7f4a_7c15u64);
         for _ in 0..200 {
             let mut x = distorted();
             for p in &mut x {

@@ -26,6 +26,8 @@ pub mod rz;
 pub mod settings;
 pub mod solid;
 pub mod stress_rate;
+#[cfg(test)]
+mod testing;
 
 pub use element::ElementEnergy;
 pub use energy::Energies;
