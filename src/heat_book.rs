@@ -6,14 +6,169 @@
 
 use coldspray_material::Material;
 use coldspray_thermal::{
-    CellMaterial, CellMaterialMut, CellSide, ContactHeat, ContactRule, MaterialField, MeltState,
-    MeltWatch, MixtureChange, ThermalError, ThermalMaterial, heat_mixed_cells,
-    mixture_temperature_into,
+    CellMaterial, CellMaterialMut, CellSide, ContactHeat, ContactRule, ContactTotals,
+    GapConductance, MaterialField, MeltState, MeltWatch, MixtureChange, ThermalError,
+    ThermalMaterial, TimeAbove, heat_mixed_cells, mixture_temperature_into,
 };
+use serde::{Deserialize, Serialize};
 
-use crate::heat::{
-    CoolingPlan, CoolingReport, HOT_CELL_FRACTION, HeatAccount, HeatSettings, HeatState,
-};
+/// Which heat paths are on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeatSettings {
+    /// Conduction in both bodies and across the contact (coupled temperature–displacement).
+    pub conduction: bool,
+    /// Friction heat deposited at the contact (otherwise it is only counted as dissipated
+    /// energy, as in an adiabatic analysis, where the Johnson–Cook law caps every
+    /// temperature at the melting point).
+    pub friction_heating: bool,
+    /// Gap conductance across the contact.
+    pub gap: GapConductance,
+    /// Share of friction heat entering the particle (–); `None`: the effusivity ratio.
+    pub friction_to_particle: Option<f64>,
+    /// Fixed temperature (K) of the substrate's bottom and outer side faces in conduction;
+    /// the symmetry planes and the top (void) are insulated.
+    pub outer_temperature: f64,
+    /// Which grid faces are cut by symmetry planes (x = 0, y = 0).
+    pub symmetry_x0: bool,
+    /// See `symmetry_x0`.
+    pub symmetry_y0: bool,
+}
+
+impl HeatSettings {
+    /// Adiabatic heating only: no conduction, no friction heating (the outer temperature
+    /// and the symmetry flags are then unused).
+    pub fn adiabatic() -> HeatSettings {
+        HeatSettings {
+            conduction: false,
+            friction_heating: false,
+            gap: GapConductance::default(),
+            friction_to_particle: Some(0.5),
+            outer_temperature: 293.15,
+            symmetry_x0: false,
+            symmetry_y0: false,
+        }
+    }
+}
+
+/// Heat exchanged so far (J, in the modelled part).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct HeatAccount {
+    /// Friction heat deposited in the particle.
+    pub friction_to_particle_j: f64,
+    /// Friction heat deposited in the substrate.
+    pub friction_to_substrate_j: f64,
+    /// Net heat from the substrate into the particle across the gap.
+    pub gap_to_particle_j: f64,
+    /// Heat into the substrate through its fixed-temperature faces.
+    pub boundary_j: f64,
+    /// Friction heat of points whose cell holds no material, given to the particle whole.
+    pub friction_without_cell_j: f64,
+}
+
+impl HeatAccount {
+    /// The contact's part of the account.
+    pub(crate) fn contact(&self) -> ContactTotals {
+        ContactTotals {
+            friction_to_body: self.friction_to_particle_j,
+            friction_to_cells: self.friction_to_substrate_j,
+            friction_without_cell: self.friction_without_cell_j,
+            gap_to_body: self.gap_to_particle_j,
+        }
+    }
+
+    /// Takes the contact's part of the account from `t`.
+    pub(crate) fn set_contact(&mut self, t: ContactTotals) {
+        self.friction_to_particle_j = t.friction_to_body;
+        self.friction_to_substrate_j = t.friction_to_cells;
+        self.friction_without_cell_j = t.friction_without_cell;
+        self.gap_to_particle_j = t.gap_to_body;
+    }
+}
+
+/// The steps of the cooling phase: from `first_dt`, each `growth` times the last, at most
+/// `duration / COOLING_MIN_STEPS`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoolingPlan {
+    /// Cooled time (s).
+    pub duration: f64,
+    /// First step (s).
+    pub first_dt: f64,
+    /// Ratio of one step to the last (–).
+    pub growth: f64,
+}
+
+impl CoolingPlan {
+    /// The plan used by the driver: from 1 ns, growing by 20 % per step.
+    pub fn new(duration: f64) -> CoolingPlan {
+        CoolingPlan {
+            duration,
+            first_dt: 1e-9,
+            growth: 1.2,
+        }
+    }
+    /// The step lengths of the plan, in order (s): from `first_dt`, each `growth` times the
+    /// last, at most `duration / COOLING_MIN_STEPS`, the last cut to end at `duration`.
+    pub fn steps(self) -> impl Iterator<Item = f64> {
+        let max_dt = self.duration / COOLING_MIN_STEPS;
+        let (mut t, mut dt) = (0.0, self.first_dt.min(max_dt));
+        std::iter::from_fn(move || {
+            if t >= self.duration * (1.0 - 1e-12) {
+                return None;
+            }
+            let h = dt.min(self.duration - t);
+            t += h;
+            dt = (dt * self.growth).min(max_dt);
+            Some(h)
+        })
+    }
+}
+
+/// The cooling phase takes at least this many steps (–).
+pub const COOLING_MIN_STEPS: f64 = 20.0;
+
+/// Everything of the heat model that changes during a run, for a checkpoint: the
+/// accumulators and the last cell temperatures the melt bookkeeping saw (the temperatures
+/// themselves live in the mechanical solvers' states).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeatState {
+    /// Heat exchanged so far.
+    pub account: HeatAccount,
+    /// Time above the melting temperature per cell.
+    pub above_tm: TimeAbove,
+    /// Time above the glass transition per cell.
+    pub above_tg: Option<TimeAbove>,
+    /// Highest substrate temperature so far (K).
+    pub max_temperature: f64,
+    /// Largest melted volume so far (m³).
+    pub max_melted_volume: f64,
+    /// Largest melt depth so far (m).
+    pub max_melt_depth: f64,
+    /// Cell temperatures of the melt bookkeeping after the last step (K).
+    pub watched: Vec<f64>,
+    /// Stable step of the conduction after the last step (s).
+    pub stable_dt: f64,
+}
+
+/// What the cooling phase did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct CoolingReport {
+    /// Implicit steps.
+    pub steps: usize,
+    /// Cooled time (s).
+    pub duration_s: f64,
+    /// Heat from the substrate into the particle across the contact (J).
+    pub gap_to_particle_j: f64,
+    /// Highest substrate temperature at the end (K).
+    pub final_max_temperature_k: f64,
+    /// Wall time (s).
+    pub wall_s: f64,
+}
+
+/// Least substrate fraction of a cell whose temperature counts for the hottest substrate
+/// temperature and the melt watch (–): every cell holding PEEK, the one-cell layer at the
+/// particle included, as the paper's mass-averaged temperature fields show it, but not the
+/// traces of material the remap leaves in a void cell.
+pub const HOT_CELL_FRACTION: f64 = 0.01;
 
 /// The bodies of one heat model, borrowed for a step or the cooling: what differs between
 /// the 3D and the r–z models (their kernels, pairing and solvers). [`HeatBook::step`] and

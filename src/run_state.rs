@@ -15,7 +15,6 @@ use crate::error::DriverError;
 use crate::impact::ImpactSnapshot;
 use crate::output::{HistoryRow, ImpactRow};
 use crate::rz_impact::RzImpactSnapshot;
-use crate::rz_impact_run::RzLoopState;
 use crate::time_loop::LoopRecord;
 
 /// What a checkpoint holds.
@@ -91,6 +90,9 @@ pub struct ImpactTally {
 /// What the impact's time loop has gathered so far: the history, the particle's and the
 /// substrate's ParaView series, the output schedule and the [`ImpactTally`].
 pub type LoopState = LoopRecord<ImpactRow, ImpactTally, [Vec<PvdEntry>; 2]>;
+
+/// The loop record of an r–z run.
+pub type RzLoopState = LoopRecord<ImpactRow, ImpactTally, [Vec<PvdEntry>; 2]>;
 
 /// What a body on a rigid wall gathers over its run beside the history rows.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -27,7 +27,7 @@ use crate::progress::Progress;
 use crate::run_state::{Checkpoint, ImpactTally, RunState};
 use crate::rz_impact::{RzImpactError, RzImpactModel, RzImpactSetup};
 use crate::section::SectionData;
-use crate::time_loop::{self, LoopRecord, RecordOf, RunStatus, Schedule, Simulation, at_end};
+use crate::time_loop::{self, RecordOf, RunStatus, Schedule, Simulation, at_end};
 
 /// What `check` reports about an r–z impact model.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -67,8 +67,7 @@ pub struct RzImpactSummary {
     pub impact: ImpactSummary,
 }
 
-/// The loop record of an r–z run.
-pub type RzLoopState = LoopRecord<ImpactRow, ImpactTally, [Vec<PvdEntry>; 2]>;
+pub use crate::run_state::RzLoopState;
 
 /// The result of an r–z impact run: its summary, its history and the sections of the r–z
 /// plane ([`RzImpactRun::section`]).
@@ -595,7 +594,7 @@ pub fn run_rz_impact_with(
 impl RzImpactRun {
     /// The bytes of a checkpoint of this run with loop record `st`: the case, the model's
     /// [`crate::rz_impact::RzImpactSnapshot`] and the record, as
-    /// [`RunState::RzImpact`](crate::run_state::RunState::RzImpact).
+    /// [`RunState::RzImpact`].
     pub fn checkpoint_bytes(
         &self,
         st: &RzLoopState,

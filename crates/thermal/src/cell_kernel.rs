@@ -9,10 +9,39 @@
 use rayon::prelude::*;
 
 use crate::error::{Result, ThermalError, check_dt, check_finite, check_len};
-use crate::grid_conduction::{GridStepReport, Link, MaterialField};
 use crate::properties::{
     MAX_MATERIALS, ThermalMaterial, mixture_capacity, mixture_enthalpy, mixture_heat,
 };
+
+/// The content of the grid cells for one material: volume fraction per cell and, optionally,
+/// the current density per cell (the material's reference density when `None`).
+#[derive(Clone, Copy, Debug)]
+pub struct MaterialField<'a> {
+    /// Volume fraction φ_m per cell (–).
+    pub volume_fraction: &'a [f64],
+    /// Density ρ_m per cell (kg/m³), or `None` for [`ThermalMaterial::density`].
+    pub density: Option<&'a [f64]>,
+}
+
+/// What an explicit grid step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridStepReport {
+    /// Heat that entered the grid through fixed-temperature faces during the step (J).
+    pub boundary_heat: f64,
+    /// Largest stable step for the state at the start of the step (s).
+    pub stable_dt: f64,
+}
+
+/// A conductance from one cell to a neighbour or to a fixed outer face.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Link {
+    /// No heat flows.
+    None,
+    /// To cell `j` through conductance `g` (W/K).
+    Cell { g: f64, j: usize },
+    /// To a face at temperature `t` (K) through conductance `g` (W/K).
+    Boundary { g: f64, t: f64 },
+}
 
 /// The geometry of a cell-centred grid as the explicit step sees it.
 pub(crate) trait CellGeometry: Sync {

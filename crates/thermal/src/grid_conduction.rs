@@ -17,7 +17,9 @@
 use coldspray_mesh::RectilinearGrid;
 use serde::{Deserialize, Serialize};
 
+pub(crate) use crate::cell_kernel::Link;
 use crate::cell_kernel::{self, CellGeometry, CellScratch};
+pub use crate::cell_kernel::{GridStepReport, MaterialField};
 use crate::error::{Result, ThermalError, check_len};
 use crate::properties::{MAX_MATERIALS, ThermalMaterial};
 
@@ -109,25 +111,6 @@ impl Default for GridConductionSettings {
             min_volume_fraction: 1e-6,
         }
     }
-}
-
-/// The content of the grid cells for one material: volume fraction per cell and, optionally,
-/// the current density per cell (the material's reference density when `None`).
-#[derive(Clone, Copy, Debug)]
-pub struct MaterialField<'a> {
-    /// Volume fraction φ_m per cell (–).
-    pub volume_fraction: &'a [f64],
-    /// Density ρ_m per cell (kg/m³), or `None` for [`ThermalMaterial::density`].
-    pub density: Option<&'a [f64]>,
-}
-
-/// What an explicit grid step did.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GridStepReport {
-    /// Heat that entered the grid through fixed-temperature faces during the step (J).
-    pub boundary_heat: f64,
-    /// Largest stable step for the state at the start of the step (s).
-    pub stable_dt: f64,
 }
 
 /// Geometry and material data of the grid, shared by the explicit and implicit kernels.
@@ -325,17 +308,6 @@ impl GridGeometry {
         }
         out
     }
-}
-
-/// A conductance from one cell to a neighbour or to a fixed outer face.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Link {
-    /// No heat flows.
-    None,
-    /// To cell `j` through conductance `g` (W/K).
-    Cell { g: f64, j: usize },
-    /// To a face at temperature `t` (K) through conductance `g` (W/K).
-    Boundary { g: f64, t: f64 },
 }
 
 impl CellGeometry for GridGeometry {
