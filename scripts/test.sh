@@ -30,7 +30,14 @@ if ! readers_ok python3; then
     fi
     python="$venv/bin/python"
 fi
-COLDSPRAY_PYTHON="$(command -v "$python" | xargs realpath)"
+# An absolute path, its symbolic links kept: a virtual environment's interpreter is a link
+# to the base one, and resolving it would leave the environment (and its readers) behind.
+python="$(command -v "$python")"
+case "$python" in
+    /*) ;;
+    *) python="$PWD/$python" ;;
+esac
+COLDSPRAY_PYTHON="$python"
 export COLDSPRAY_PYTHON
 
 exec cargo test --workspace "$@"
