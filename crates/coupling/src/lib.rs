@@ -15,6 +15,7 @@ pub mod penalty;
 pub mod rz_leakage;
 pub mod rz_locate;
 pub mod rz_penalty;
+mod tally;
 
 pub use leakage::{Leakage, material_volume_inside};
 pub use locate::{CellLocation, interpolate_cell_field, interpolate_cells};

@@ -30,6 +30,9 @@ use crate::locate::{CellLocation, interpolate_cell_field, interpolate_cells};
 
 mod point;
 
+pub use crate::tally::{CouplingEnergies, CouplingStep};
+use crate::tally::{PointShare, Tally};
+
 use point::point_step;
 pub(crate) use point::surface_depth;
 
@@ -157,19 +160,6 @@ impl std::fmt::Debug for CellValues<'_> {
     }
 }
 
-/// Energies of the coupling, accumulated since the start (J).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct CouplingEnergies {
-    /// Work absorbed by the coupling forces from the relative motion of the two sides,
-    /// trapezoidal in time: the normal part is the change of `k d²/2`, the tangential part
-    /// `−(f_t^old + f_t^new)/2 · v_t Δt`; the elastic part is returned when contact opens.
-    pub contact_work: f64,
-    /// Energy dissipated by frictional slip, `Σ μ k d |slip|`.
-    pub friction_dissipated: f64,
-    /// Elastic energy stored in the penalty springs now, `Σ (k d² + |f_t|²/k) / 2`.
-    pub stored: f64,
-}
-
 /// Per-point state carried from step to step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PointState {
@@ -245,38 +235,20 @@ pub enum Window {
     Continue,
 }
 
-/// What one coupling step did.
-///
-/// The stable steps bound each side's step under the penalty springs. A node of mass `m`
-/// carries the springs of the points whose weights reach it, `k = Σ w k_p`; alone on them it
-/// would be stable under central differences for `Δt < 2√(m/k)`. Each side's limit is half
-/// that, `√(m/k)`, at its least node: with the node's own elements or cells at a Courant
-/// number of 0.8 the sum `(ω Δt)²` of both stays below 4.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CouplingStep {
-    /// Points in contact.
-    pub active_points: usize,
-    /// Total normal force magnitude (N).
-    pub normal_force: f64,
-    /// Friction heat generated in this step (J).
-    pub friction_heat: f64,
-    /// Stable step of the Lagrangian side under the coupling springs (s); infinite
-    /// without contact.
-    pub lagrange_dt: f64,
-    /// Stable step of the Eulerian side under the coupling springs (s); infinite without
-    /// contact.
-    pub euler_dt: f64,
-}
-
-impl Default for CouplingStep {
-    fn default() -> Self {
-        CouplingStep {
-            active_points: 0,
-            normal_force: 0.0,
-            friction_heat: 0.0,
-            lagrange_dt: f64::INFINITY,
-            euler_dt: f64::INFINITY,
-        }
+/// An input slice of the wrong length, as an error naming it.
+pub(crate) fn check_len(
+    what: &'static str,
+    got: usize,
+    expected: usize,
+) -> Result<(), CouplingError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(CouplingError::Length {
+            what,
+            got,
+            expected,
+        })
     }
 }
 
@@ -298,14 +270,8 @@ pub struct PenaltyCoupling {
     state: Vec<PointState>,
     output: Vec<PointOutput>,
     energies: CouplingEnergies,
-    /// Friction heat of each point since the heat window opened (J).
-    window_heat: Vec<f64>,
-    /// Spring stiffness gathered on each Lagrangian node in the last step (N/m).
-    lagrange_stiffness: Vec<f64>,
-    /// Spring stiffness gathered on each grid node in the last step (N/m), and the nodes
-    /// holding some (the others stay zero).
-    euler_stiffness: Vec<f64>,
-    euler_touched: Vec<usize>,
+    /// The friction heat of the open window and the springs' stiffness per node.
+    tally: Tally,
     /// Grid nodes of the last computed step (length of the Euler force buffer).
     grid_nodes: usize,
 }
@@ -388,10 +354,7 @@ impl PenaltyCoupling {
             state: vec![PointState::default(); count],
             output: vec![PointOutput::default(); count],
             energies: CouplingEnergies::default(),
-            window_heat: vec![0.0; count],
-            lagrange_stiffness: vec![0.0; node_count],
-            euler_stiffness: Vec::new(),
-            euler_touched: Vec::new(),
+            tally: Tally::new(count),
             grid_nodes: 0,
         })
     }
@@ -428,7 +391,7 @@ impl PenaltyCoupling {
             .iter()
             .zip(&self.point_facet)
             .zip(&self.point_param)
-            .zip(&self.window_heat)
+            .zip(&self.tally.window_heat)
             .map(|(((o, &f), &[s, t]), &q)| PointView {
                 facet: f,
                 weights: facet_weights(s, t),
@@ -505,21 +468,10 @@ impl PenaltyCoupling {
         dt: f64,
         window: Window,
     ) -> Result<CouplingStep, CouplingError> {
-        let expect = |what, got: usize, expected: usize| {
-            if got == expected {
-                Ok(())
-            } else {
-                Err(CouplingError::Length {
-                    what,
-                    got,
-                    expected,
-                })
-            }
-        };
         let nn = lag.positions.len();
-        expect("lagrange velocities", lag.velocities.len(), nn)?;
-        expect("lagrange masses", lag.masses.len(), nn)?;
-        expect("lagrange facets", lag.facets.len(), self.facets.len())?;
+        check_len("lagrange velocities", lag.velocities.len(), nn)?;
+        check_len("lagrange masses", lag.masses.len(), nn)?;
+        check_len("lagrange facets", lag.facets.len(), self.facets.len())?;
         if let Some((f, &node)) = lag
             .facets
             .iter()
@@ -534,11 +486,11 @@ impl PenaltyCoupling {
         }
         let gn = eul.grid.node_count();
         let gc = eul.grid.cell_count();
-        expect("euler material fraction", eul.material_fraction.len(), gc)?;
-        expect("euler bulk modulus", eul.weighted_bulk_modulus.len(), gc)?;
-        expect("euler velocities", eul.velocities.len(), gn)?;
-        expect("euler masses", eul.masses.len(), gn)?;
-        expect("euler inertia", eul.inertia.len(), gn)?;
+        check_len("euler material fraction", eul.material_fraction.len(), gc)?;
+        check_len("euler bulk modulus", eul.weighted_bulk_modulus.len(), gc)?;
+        check_len("euler velocities", eul.velocities.len(), gn)?;
+        check_len("euler masses", eul.masses.len(), gn)?;
+        check_len("euler inertia", eul.inertia.len(), gn)?;
         self.grid_nodes = gn;
 
         let settings = self.settings;
@@ -552,66 +504,35 @@ impl PenaltyCoupling {
                 *out = point_step(st, lag, eul, &facets[f], s, t, n, dt, &settings);
             });
 
-        if window == Window::New {
-            self.window_heat.iter_mut().for_each(|q| *q = 0.0);
-        }
-        self.lagrange_stiffness.resize(nn, 0.0);
-        self.lagrange_stiffness.iter_mut().for_each(|k| *k = 0.0);
-        self.euler_stiffness.resize(gn, 0.0);
-        for &g in &self.euler_touched {
-            self.euler_stiffness[g] = 0.0;
-        }
-        self.euler_touched.clear();
-        let mut step = CouplingStep::default();
-        let mut stored = 0.0;
-        for (p, out) in self.output.iter().enumerate() {
-            stored += out.stored;
-            // The step that opens a contact returns its spring energy: count it too.
-            self.energies.contact_work += out.work;
-            if !out.active {
-                continue;
-            }
-            self.window_heat[p] += out.friction;
+        let shares = self.output.iter().enumerate().map(|(p, out)| {
             let q = &self.facets[self.point_facet[p]];
             let [s, t] = self.point_param[p];
             let w = facet_weights(s, t);
-            for c in 0..4 {
-                self.lagrange_stiffness[q[c]] += w[c] * out.stiffness;
+            PointShare::<4, 8> {
+                active: out.active,
+                finite: out.force.iter().all(|v| v.is_finite()),
+                work: out.work,
+                friction: out.friction,
+                stored: out.stored,
+                normal: out.normal,
+                stiffness: out.stiffness,
+                surface: std::array::from_fn(|c| (q[c], w[c])),
+                grid: std::array::from_fn(|c| (out.nodes[c], out.weights[c])),
             }
-            for c in 0..8 {
-                let g = out.nodes[c];
-                if self.euler_stiffness[g] == 0.0 {
-                    self.euler_touched.push(g);
-                }
-                self.euler_stiffness[g] += out.weights[c] * out.stiffness;
-            }
-            if !out.force.iter().all(|v| v.is_finite()) {
-                return Err(CouplingError::NonFinite {
-                    point: p,
-                    facet: self.point_facet[p],
-                });
-            }
-            step.active_points += 1;
-            step.normal_force += out.normal;
-            self.energies.friction_dissipated += out.friction;
-            step.friction_heat += out.friction;
-        }
-        self.energies.stored = stored;
-        let limit = |k: f64, m: f64| {
-            if k > 0.0 {
-                (m / k).sqrt()
-            } else {
-                f64::INFINITY
-            }
-        };
-        for (&k, &m) in self.lagrange_stiffness.iter().zip(lag.masses) {
-            step.lagrange_dt = step.lagrange_dt.min(limit(k, m));
-        }
-        for &g in &self.euler_touched {
-            step.euler_dt = step
-                .euler_dt
-                .min(limit(self.euler_stiffness[g], eul.inertia[g]));
-        }
+        });
+        let step = self
+            .tally
+            .gather(
+                shares,
+                window == Window::New,
+                &mut self.energies,
+                lag.masses,
+                eul.inertia,
+            )
+            .map_err(|p| CouplingError::NonFinite {
+                point: p,
+                facet: self.point_facet[p],
+            })?;
         Ok(step)
     }
 

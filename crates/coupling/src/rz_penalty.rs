@@ -27,9 +27,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::penalty::{
     CellValues, CouplingEnergies, CouplingError, CouplingSettings, CouplingStep, PenaltyCoupling,
-    Window, surface_depth,
+    Window, check_len, surface_depth,
 };
 use crate::rz_locate::{RzCellLocation, interpolate_rz_cells};
+use crate::tally::{PointShare, Tally};
 
 /// What the r–z coupling reads of the Lagrangian body: node positions, velocities and masses
 /// (`[r, z]`, the whole body of revolution) and the outline segments.
@@ -169,10 +170,8 @@ pub struct RzPenaltyCoupling {
     state: Vec<RzPointState>,
     output: Vec<RzPointOutput>,
     energies: CouplingEnergies,
-    window_heat: Vec<f64>,
-    lagrange_stiffness: Vec<f64>,
-    euler_stiffness: Vec<f64>,
-    euler_touched: Vec<usize>,
+    /// The friction heat of the open window and the springs' stiffness per node.
+    tally: Tally,
     grid_nodes: usize,
 }
 
@@ -214,10 +213,7 @@ impl RzPenaltyCoupling {
             state: vec![RzPointState::default(); count],
             output: vec![RzPointOutput::default(); count],
             energies: CouplingEnergies::default(),
-            window_heat: vec![0.0; count],
-            lagrange_stiffness: vec![0.0; node_count],
-            euler_stiffness: Vec::new(),
-            euler_touched: Vec::new(),
+            tally: Tally::new(count),
             grid_nodes: 0,
         })
     }
@@ -249,7 +245,7 @@ impl RzPenaltyCoupling {
             .iter()
             .zip(&self.point_segment)
             .zip(&self.point_param)
-            .zip(&self.window_heat)
+            .zip(&self.tally.window_heat)
             .map(|(((o, &f), &s), &q)| RzPointView {
                 segment: f,
                 weights: [1.0 - s, s],
@@ -320,21 +316,10 @@ impl RzPenaltyCoupling {
         dt: f64,
         window: Window,
     ) -> Result<CouplingStep, CouplingError> {
-        let expect = |what, got: usize, expected: usize| {
-            if got == expected {
-                Ok(())
-            } else {
-                Err(CouplingError::Length {
-                    what,
-                    got,
-                    expected,
-                })
-            }
-        };
         let nn = lag.positions.len();
-        expect("lagrange velocities", lag.velocities.len(), nn)?;
-        expect("lagrange masses", lag.masses.len(), nn)?;
-        expect("lagrange segments", lag.segments.len(), self.segments.len())?;
+        check_len("lagrange velocities", lag.velocities.len(), nn)?;
+        check_len("lagrange masses", lag.masses.len(), nn)?;
+        check_len("lagrange segments", lag.segments.len(), self.segments.len())?;
         if let Some((f, &node)) = lag
             .segments
             .iter()
@@ -349,11 +334,11 @@ impl RzPenaltyCoupling {
         }
         let gn = eul.grid.node_count();
         let gc = eul.grid.cell_count();
-        expect("euler material fraction", eul.material_fraction.len(), gc)?;
-        expect("euler bulk modulus", eul.weighted_bulk_modulus.len(), gc)?;
-        expect("euler velocities", eul.velocities.len(), gn)?;
-        expect("euler masses", eul.masses.len(), gn)?;
-        expect("euler inertia", eul.inertia.len(), gn)?;
+        check_len("euler material fraction", eul.material_fraction.len(), gc)?;
+        check_len("euler bulk modulus", eul.weighted_bulk_modulus.len(), gc)?;
+        check_len("euler velocities", eul.velocities.len(), gn)?;
+        check_len("euler masses", eul.masses.len(), gn)?;
+        check_len("euler inertia", eul.inertia.len(), gn)?;
         self.grid_nodes = gn;
 
         let settings = self.settings;
@@ -371,63 +356,34 @@ impl RzPenaltyCoupling {
                 *out = rz_point_step(st, lag, eul, &segments[f], s, n, dt, &settings);
             });
 
-        if window == Window::New {
-            self.window_heat.iter_mut().for_each(|q| *q = 0.0);
-        }
-        self.lagrange_stiffness.resize(nn, 0.0);
-        self.lagrange_stiffness.iter_mut().for_each(|k| *k = 0.0);
-        self.euler_stiffness.resize(gn, 0.0);
-        for &g in &self.euler_touched {
-            self.euler_stiffness[g] = 0.0;
-        }
-        self.euler_touched.clear();
-        let mut step = CouplingStep::default();
-        let mut stored = 0.0;
-        for (p, out) in self.output.iter().enumerate() {
-            stored += out.stored;
-            self.energies.contact_work += out.work;
-            if !out.active {
-                continue;
-            }
-            self.window_heat[p] += out.friction;
+        let shares = self.output.iter().enumerate().map(|(p, out)| {
             let q = &self.segments[self.point_segment[p]];
             let s = self.point_param[p];
-            self.lagrange_stiffness[q[0]] += (1.0 - s) * out.stiffness;
-            self.lagrange_stiffness[q[1]] += s * out.stiffness;
-            for c in 0..4 {
-                let g = out.nodes[c];
-                if self.euler_stiffness[g] == 0.0 {
-                    self.euler_touched.push(g);
-                }
-                self.euler_stiffness[g] += out.weights[c] * out.stiffness;
+            PointShare::<2, 4> {
+                active: out.active,
+                finite: out.force.iter().all(|v| v.is_finite()),
+                work: out.work,
+                friction: out.friction,
+                stored: out.stored,
+                normal: out.normal,
+                stiffness: out.stiffness,
+                surface: [(q[0], 1.0 - s), (q[1], s)],
+                grid: std::array::from_fn(|c| (out.nodes[c], out.weights[c])),
             }
-            if !out.force.iter().all(|v| v.is_finite()) {
-                return Err(CouplingError::NonFinite {
-                    point: p,
-                    facet: self.point_segment[p],
-                });
-            }
-            step.active_points += 1;
-            step.normal_force += out.normal;
-            self.energies.friction_dissipated += out.friction;
-            step.friction_heat += out.friction;
-        }
-        self.energies.stored = stored;
-        let limit = |k: f64, m: f64| {
-            if k > 0.0 {
-                (m / k).sqrt()
-            } else {
-                f64::INFINITY
-            }
-        };
-        for (&k, &m) in self.lagrange_stiffness.iter().zip(lag.masses) {
-            step.lagrange_dt = step.lagrange_dt.min(limit(k, m));
-        }
-        for &g in &self.euler_touched {
-            step.euler_dt = step
-                .euler_dt
-                .min(limit(self.euler_stiffness[g], eul.inertia[g]));
-        }
+        });
+        let step = self
+            .tally
+            .gather(
+                shares,
+                window == Window::New,
+                &mut self.energies,
+                lag.masses,
+                eul.inertia,
+            )
+            .map_err(|p| CouplingError::NonFinite {
+                point: p,
+                facet: self.point_segment[p],
+            })?;
         Ok(step)
     }
 
