@@ -34,6 +34,7 @@ pub mod rz_impact;
 pub mod rz_impact_run;
 mod rz_section;
 pub mod section;
+mod subcycle;
 pub mod time_loop;
 
 pub use case::{Case, CaseError};

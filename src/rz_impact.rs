@@ -134,8 +134,8 @@ pub enum RzImpactError {
     },
 }
 
-/// Most particle substeps one substrate step may take: more means a collapsing element.
-pub const MAX_SUBSTEPS: u32 = 10_000;
+pub use crate::subcycle::MAX_SUBSTEPS;
+use crate::subcycle::{SubstepError, Substeps, add_forces, release_pending};
 
 /// What one r–z step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -311,43 +311,31 @@ impl RzImpactModel {
         }
         let interval = self.substrate.velocity_interval(dt);
         // The impulses the substeps of the step before left for this update.
-        for (f, p) in self
-            .substrate
-            .external_forces_mut()
-            .iter_mut()
-            .zip(&mut self.pending)
-        {
-            if *p != [0.0; 2] {
-                f[0] += p[0] / interval;
-                f[1] += p[1] / interval;
-                *p = [0.0; 2];
-            }
-        }
+        release_pending(
+            self.substrate.external_forces_mut(),
+            &mut self.pending,
+            interval,
+        );
         let mut particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        let (mut elapsed, mut substeps, mut smallest, mut heat) = (0.0, 0u32, dt, 0.0);
+        let mut substeps = Substeps::new(dt);
+        let mut heat = 0.0;
         loop {
-            let remaining = dt - elapsed;
-            let parts = (remaining / particle_dt).ceil();
-            if parts > MAX_SUBSTEPS as f64 {
-                return Err(RzImpactError::Substeps {
+            let sub = substeps.next(particle_dt).map_err(|e| match e {
+                SubstepError::TooMany { dt: particle_dt } => RzImpactError::Substeps {
                     dt: particle_dt,
                     substrate_dt: dt,
                     cycle: self.cycle,
-                });
-            }
-            let last = parts <= 1.0;
-            let h = if last { remaining } else { remaining / parts };
-            if !(h > 0.0 && h.is_finite()) {
-                return Err(RzImpactError::TimeStep {
+                },
+                SubstepError::Length { h } => RzImpactError::TimeStep {
                     dt: h,
                     cycle: self.cycle,
-                });
-            }
+                },
+            })?;
             // Each substep's impulse reaches the substrate shared between its updates at
             // `t^n` and `t^{n+1}` in proportion to where in the step it acts (`θ`), as in
             // the 3D model: centred in time, the axial momentum exchanged exactly.
-            let impulse = 0.5 * (self.solid.last_dt() + h);
-            let theta = elapsed / dt;
+            let impulse = 0.5 * (self.solid.last_dt() + sub.h);
+            let theta = sub.theta;
             self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 2]);
             self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
             self.coupling.scatter_euler(
@@ -358,24 +346,14 @@ impl RzImpactModel {
                 self.coupling
                     .scatter_euler(&mut self.pending, theta * impulse)?;
             }
-            for (fe, fc) in self
-                .solid
-                .external_forces_mut()
-                .iter_mut()
-                .zip(&self.lagrange_forces)
-            {
-                fe[0] += fc[0];
-                fe[1] += fc[1];
-            }
-            self.solid.advance(h)?;
+            add_forces(self.solid.external_forces_mut(), &self.lagrange_forces);
+            self.solid.advance(sub.h)?;
             heat += coupling.friction_heat;
-            substeps += 1;
-            smallest = smallest.min(h);
-            if last {
+            substeps.taken(&sub);
+            if sub.last {
                 break;
             }
-            elapsed += h;
-            if substeps == 1 {
+            if substeps.count == 1 {
                 self.predict_velocities(interval);
             }
             let estimate = self.solid.compute_forces()?;
@@ -397,8 +375,8 @@ impl RzImpactModel {
         self.last = coupling;
         Ok(RzImpactStep {
             dt,
-            particle_dt: smallest,
-            substeps,
+            particle_dt: substeps.smallest,
+            substeps: substeps.count,
             coupling,
         })
     }
