@@ -11,7 +11,7 @@
 //! The law is continuous in rate, so the scalar iteration's test for a root at a rate jump
 //! never applies.
 
-use coldspray_simd::{F64x, Mask};
+use coldspray_simd::{F64x, Mask, from_fn};
 
 use crate::johnson_cook::JohnsonCook;
 use crate::return_iteration::{ReturnMapping, ReturnSettings};
@@ -54,7 +54,7 @@ impl<const N: usize> ReturnLanes<N> {
     #[inline(always)]
     pub fn lane(&self, k: usize) -> ReturnMapping {
         ReturnMapping {
-            deviatoric_stress: SymTensor(std::array::from_fn(|c| self.deviatoric_stress[c].0[k])),
+            deviatoric_stress: SymTensor(from_fn(|c| self.deviatoric_stress[c].0[k])),
             plastic_increment: self.plastic_increment.0[k],
             plastic_work: self.plastic_work.0[k],
             yield_stress: self.yield_stress.0[k],
@@ -115,6 +115,37 @@ impl JohnsonCook {
         }
     }
 
+    /// The flow stress after the plastic increments `de` from the plastic strains `ep`
+    /// over the step `dt` (closures here would be compiled apart from the caller's
+    /// instruction set).
+    #[inline(always)]
+    fn at_lanes<const N: usize>(
+        &self,
+        ep: F64x<N>,
+        de: F64x<N>,
+        dt: f64,
+        thermal: F64x<N>,
+    ) -> Flow<N> {
+        let rate = if dt > 0.0 { de / dt } else { F64x::ZERO };
+        self.flow_lanes(ep + de, rate, thermal)
+    }
+
+    /// The consistency residual `q* − 3GΔε − σ_y` at the increments `de`, and the flow
+    /// stress there.
+    #[inline(always)]
+    fn residual_lanes<const N: usize>(
+        &self,
+        q_trial: F64x<N>,
+        three_g: f64,
+        ep: F64x<N>,
+        de: F64x<N>,
+        dt: f64,
+        thermal: F64x<N>,
+    ) -> (F64x<N>, Flow<N>) {
+        let y = self.at_lanes(ep, de, dt, thermal);
+        (q_trial - de * three_g - y.yield_stress, y)
+    }
+
     /// The radial return of each lane in `lanes` (the others are left elastic with zero
     /// work, their flow stress not meaningful), as [`crate::radial_return_warm`] with
     /// `state = &[]` gives it for each lane: the same bits.
@@ -130,12 +161,8 @@ impl JohnsonCook {
         let trial = input.trial;
         let ep = input.plastic_strain;
         let thermal = self.thermal_lanes(input.temperature);
-        let at = |de: F64x<N>| {
-            let rate = if dt > 0.0 { de / dt } else { F64x::ZERO };
-            self.flow_lanes(ep + de, rate, thermal)
-        };
         let q_trial = (dot(&trial, &trial) * 1.5).sqrt();
-        let y0 = at(F64x::ZERO);
+        let y0 = self.at_lanes(ep, F64x::ZERO, dt, thermal);
         let elastic = q_trial.simd_le(y0.yield_stress) | !q_trial.abs().simd_lt(f64::INFINITY);
         let plastic = lanes & !elastic;
         let mut out = ReturnLanes {
@@ -149,10 +176,6 @@ impl JohnsonCook {
             return out;
         }
         let three_g = 3.0 * shear_modulus;
-        let residual = |de: F64x<N>| {
-            let y = at(de);
-            (q_trial - de * three_g - y.yield_stress, y)
-        };
         let mut lo = F64x::<N>::ZERO;
         let mut hi = q_trial / three_g;
         let guess = input.guess;
@@ -161,7 +184,7 @@ impl JohnsonCook {
         let start = start.simd_gt(hi).select(hi, start);
         let mut de = (guess.simd_gt(lo) & guess.simd_lt(hi)).select(guess, start);
         let tol = q_trial * settings.tolerance;
-        let (mut f, mut y) = residual(de);
+        let (mut f, mut y) = self.residual_lanes(q_trial, three_g, ep, de, dt, thermal);
         let mut iterations = F64x::<N>::ONE;
         let max_iterations = f64::from(settings.max_iterations);
         let mut force_bisection = Mask::splat(false);
@@ -189,16 +212,16 @@ impl JohnsonCook {
             let log_first = rate_slope.simd_gt(y.d_plastic_strain + three_g);
             let first = log_first.select(log, plain);
             let second = log_first.select(plain, log);
-            let inside = |x: F64x<N>| x.simd_gt(lo) & x.simd_lt(hi);
             let may = !force_bisection & slope.simd_lt(0.0);
-            let (first_in, second_in) = (may & inside(first), may & inside(second));
+            let first_in = may & first.simd_gt(lo) & first.simd_lt(hi);
+            let second_in = may & second.simd_gt(lo) & second.simd_lt(hi);
             let newton = first_in | second_in;
             let geometric = lo.simd_gt(0.0) & hi.simd_gt(lo * 4.0);
             let bisection = geometric.select((lo * hi).sqrt(), (lo + hi) * 0.5);
             let next = newton.select(first_in.select(first, second), bisection);
             de = active.select(next, de);
             let previous = f.abs();
-            let (f_new, y_new) = residual(de);
+            let (f_new, y_new) = self.residual_lanes(q_trial, three_g, ep, de, dt, thermal);
             f = active.select(f_new, f);
             y = Flow {
                 yield_stress: active.select(y_new.yield_stress, y.yield_stress),
@@ -212,8 +235,8 @@ impl JohnsonCook {
         }
         let q = q_trial - de * three_g;
         let k = q.simd_gt(0.0).select(q, F64x::ZERO) / q_trial;
-        let stress: SymLanes<N> = std::array::from_fn(|c| trial[c] * k);
-        out.deviatoric_stress = std::array::from_fn(|c| plastic.select(stress[c], trial[c]));
+        let stress: SymLanes<N> = from_fn(|c| trial[c] * k);
+        out.deviatoric_stress = from_fn(|c| plastic.select(stress[c], trial[c]));
         out.plastic_increment = plastic.select(de, F64x::ZERO);
         out.plastic_work = plastic.select(y.yield_stress * de, F64x::ZERO);
         out.yield_stress = plastic.select(y.yield_stress, y0.yield_stress);
