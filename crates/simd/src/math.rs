@@ -10,6 +10,11 @@
 //! are within about half an ulp): `ln` and `exp` within 1 ulp over their whole ranges,
 //! `pow(x, y) = exp(y ln x)` within `1 + |y ln x|` ulp (the rounding of `y ln x` is
 //! magnified by `|y ln x|`): 10 ulp for the Johnson–Cook laws' `ε^n` down to `ε = 1e-12`.
+//!
+//! fdlibm's notice, which its derivatives keep: "Copyright (C) 1993 by Sun Microsystems,
+//! Inc. All rights reserved. Developed at SunPro, a Sun Microsystems, Inc. business.
+//! Permission to use, copy, modify, and distribute this software is freely granted,
+//! provided that this notice is preserved."
 
 use crate::lanes::F64x;
 
