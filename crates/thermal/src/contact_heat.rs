@@ -7,7 +7,9 @@
 //!
 //! 1. **Pairing** ([`ContactPairs::pair`]): every coupling point in contact, or out of
 //!    contact but still bringing friction heat from an earlier substep, is paired with the
-//!    grid cell holding it; points outside the grid are left out.
+//!    grid cell holding it; a point outside the grid that brings friction heat (it left the
+//!    grid in a later substep) goes with the nearest cell, so that no friction heat is lost,
+//!    and the other points outside it are left out.
 //! 2. **Pair state** ([`ContactPairs::state`]): side `a` is the point's facet, at the
 //!    bilinear mean `T_a = Σ w_n T_n` of its four nodes; side `b` is the cell, at its mixture
 //!    temperature. Each side's heat capacity is a share: a point takes `w_n / Σ_p w_{p,n}` of
@@ -194,7 +196,8 @@ impl ContactPairs {
     /// Pairs the points of this step with their cells of `grid`, forgetting the last
     /// pairing: every point in contact or bringing friction heat (a point that slid out of
     /// contact in an earlier substep of the step still brings its friction heat), in the
-    /// cell holding its position; points outside the grid are left out.
+    /// cell holding its position; a point outside the grid that brings friction heat goes with
+    /// the nearest cell, the other points outside it are left out.
     pub fn pair(
         &mut self,
         grid: &RectilinearGrid,
@@ -210,11 +213,17 @@ impl ContactPairs {
             .into_iter()
             .filter(|v| v.active || v.friction_heat > 0.0)
         {
-            let Some(loc) = CellLocation::find(grid, v.position) else {
-                continue;
+            let c = match CellLocation::find(grid, v.position) {
+                Some(loc) => {
+                    let [i, j, k] = loc.cell;
+                    grid.cell_index(i, j, k)
+                }
+                None if v.friction_heat > 0.0 => {
+                    let [i, j, k] = std::array::from_fn(|d| nearest(grid.axis(d), v.position[d]));
+                    grid.cell_index(i, j, k)
+                }
+                None => continue,
             };
-            let [i, j, k] = loc.cell;
-            let c = grid.cell_index(i, j, k);
             if self.cell_points[c] == 0 {
                 self.cells.push(c);
             }
@@ -345,6 +354,13 @@ pub struct ContactHeat<'a> {
 
 /// The body's side `(T_a, C_a)` of a point on the face `nodes` with `weights`
 /// (module documentation, step 2): `T_a = Σ w_n T_n`, `C_a = Σ w_n / Σ_p w_{p,n} M_n c_p(T_n)`.
+/// The cell of the node coordinates `axis` nearest to `x` (the first or last outside it).
+pub(crate) fn nearest(axis: &[f64], x: f64) -> usize {
+    axis.partition_point(|&a| a <= x)
+        .saturating_sub(1)
+        .min(axis.len().saturating_sub(2))
+}
+
 fn body_state(
     nodes: &[usize],
     weights: &[f64],

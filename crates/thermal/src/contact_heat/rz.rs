@@ -10,7 +10,8 @@ use coldspray_coupling::{RzCellLocation, RzPointView};
 use coldspray_mesh::RzGrid;
 
 use super::{
-    CellSide, ContactHeat, ContactRule, PairState, body_state, cell_state, check_cells, pair_heat,
+    CellSide, ContactHeat, ContactRule, PairState, body_state, cell_state, check_cells, nearest,
+    pair_heat,
 };
 use crate::error::{Result, ThermalError, check_dt, check_len};
 use crate::properties::ThermalMaterial;
@@ -77,7 +78,8 @@ impl RzContactPairs {
 
     /// Pairs the points of this step with their cells of `grid`, forgetting the last pairing:
     /// every point in contact or bringing friction heat, in the cell holding its position;
-    /// points outside the grid are left out.
+    /// a point outside the grid that brings friction heat goes with the nearest cell, the
+    /// other points outside it are left out.
     pub fn pair(
         &mut self,
         grid: &RzGrid,
@@ -93,10 +95,14 @@ impl RzContactPairs {
             .into_iter()
             .filter(|v| v.active || v.friction_heat > 0.0)
         {
-            let Some(loc) = RzCellLocation::find(grid, v.position) else {
-                continue;
+            let c = match RzCellLocation::find(grid, v.position) {
+                Some(loc) => loc.cell_index(grid),
+                None if v.friction_heat > 0.0 => grid.cell_index(
+                    nearest(grid.axis(0), v.position[0]),
+                    nearest(grid.axis(1), v.position[1]),
+                ),
+                None => continue,
             };
-            let c = loc.cell_index(grid);
             if self.cell_points[c] == 0 {
                 self.cells.push(c);
             }

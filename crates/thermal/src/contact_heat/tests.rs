@@ -161,6 +161,13 @@ fn each_point_is_paired_with_the_cell_holding_it() {
     assert_eq!(pairs.cells(), [3]);
     let counts: Vec<u32> = (0..4).map(|c| pairs.points_in(c)).collect();
     assert_eq!(counts, [0, 0, 0, 1]);
+    // Out of the grid with the friction heat of an earlier substep: the nearest cell,
+    // (1, 0), takes it, so that none is lost.
+    let mut left = point(1, CENTRE, [3.0, 0.5, 0.5]);
+    left.active = false;
+    left.friction_heat = 1e-9;
+    pairs.pair(&grid(), [left]).unwrap();
+    assert_eq!(pairs.cells(), [1]);
 }
 
 #[test]

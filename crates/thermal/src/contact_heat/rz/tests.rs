@@ -152,6 +152,13 @@ fn points_pair_with_the_ring_cells_holding_them() {
     idle.friction_heat = 0.0;
     pairs.pair(&g, [outside, idle]).unwrap();
     assert!(pairs.pairs().is_empty() && pairs.cells().is_empty());
+    // Out of the grid with the friction heat of an earlier substep: the nearest cell
+    // (i = 3, k = 2) takes it, so that none is lost.
+    let mut left = outside;
+    left.active = false;
+    left.friction_heat = 1e-12;
+    pairs.pair(&g, [left]).unwrap();
+    assert_eq!(pairs.cells(), [11]);
 }
 
 #[test]
