@@ -17,8 +17,6 @@
 //! have no root: the bracket then closes on the jump, the increment is the one that
 //! puts the rate at the switch, and the stress lies inside the jump.
 
-use coldspray_simd::math::exp;
-
 use crate::flow::{FlowStress, HardeningInput};
 use crate::tensor::SymTensor;
 
@@ -160,7 +158,7 @@ pub(crate) fn iterate(
         // form is the second choice when the first leaves the bracket.
         let plain = de - f / slope;
         let log = if de > 0.0 {
-            de * exp(-f / (slope * de))
+            de * (-f / (slope * de)).exp()
         } else {
             f64::NAN
         };
