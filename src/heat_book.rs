@@ -61,7 +61,8 @@ pub struct HeatAccount {
     pub gap_to_particle_j: f64,
     /// Heat into the substrate through its fixed-temperature faces.
     pub boundary_j: f64,
-    /// Friction heat of points whose cell holds no material, given to the particle whole.
+    /// Friction heat of points whose cell holds no material, given to the particle whole
+    /// (part of `friction_to_particle_j`).
     pub friction_without_cell_j: f64,
 }
 

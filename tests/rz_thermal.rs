@@ -105,8 +105,8 @@ fn rz_friction_heat_is_all_deposited_and_passes_tm_only_without_the_shear_limit(
     let tm = free.substrate_melting_temperature_c;
     for (s, name) in [(&free, "Coulomb"), (&limited, "shear-limited")] {
         let h = &s.heat;
-        let deposited =
-            h.friction_to_particle_j + h.friction_to_substrate_j + h.friction_without_cell_j;
+        // The heat of points in empty cells is part of the particle's.
+        let deposited = h.friction_to_particle_j + h.friction_to_substrate_j;
         let dissipated = s.energies.friction_j;
         println!(
             "{name}: friction {dissipated:e} J, deposited {deposited:e} J, hottest {:.2} °C, melted {:.3} µm³",

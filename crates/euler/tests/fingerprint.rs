@@ -7,9 +7,10 @@
 //!
 //! Results are the same bits on every instruction set and thread count; the hash is of
 //! the state's `Debug` text (every `f64` in its shortest round-trip form) through FNV-1a,
-//! so it is stable across Rust releases. The one platform dependence is the C library's
-//! `exp`, `ln` and `pow` in the Johnson–Cook laws: the constants are those of x86-64 Linux
-//! with glibc.
+//! so it is stable across Rust releases. The Johnson–Cook laws' `exp`, `ln` and `pow` are
+//! `coldspray_simd::math`'s, written with IEEE operations only; what is left of the C
+//! library (e.g. a linear equation of state's `ln`) ties the constants to x86-64 Linux with
+//! glibc.
 
 use coldspray_euler::{Boundaries, Boundary, EulerSettings, EulerSolver, InitialState, testing};
 use coldspray_mesh::RectilinearGrid;
@@ -95,12 +96,12 @@ fn sphere() -> EulerSolver {
 fn the_substrate_state_keeps_its_fingerprint() {
     let f = fingerprint(&substrate());
     println!("substrate {f:016x}");
-    assert_eq!(f, 0xa71f_a69e_210b_7176, "substrate fingerprint {f:016x}");
+    assert_eq!(f, 0x426f_0b8f_e072_53f4, "substrate fingerprint {f:016x}");
 }
 
 #[test]
 fn the_sphere_in_peek_keeps_its_fingerprint() {
     let f = fingerprint(&sphere());
     println!("sphere {f:016x}");
-    assert_eq!(f, 0x1b5a_27f7_9c90_5736, "sphere fingerprint {f:016x}");
+    assert_eq!(f, 0xe8d1_ac1d_fdfc_2916, "sphere fingerprint {f:016x}");
 }

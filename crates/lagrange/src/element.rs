@@ -6,7 +6,7 @@
 //! the pressure comes from the equation of state at `ρ/ρ0 = V0/V`; plastic work heats
 //! the element; forces `f_a = (σ − q I) b_a` plus hourglass forces; the stable step.
 
-use coldspray_material::{Material, ReturnSettings, SymTensor, radial_return_warm};
+use coldspray_material::{Material, ReturnMapping, ReturnSettings, SymTensor, radial_return_warm};
 
 use crate::bulk_viscosity;
 use crate::error::LagrangeError;
@@ -271,6 +271,23 @@ pub(crate) fn plastic_flow(
         &ReturnSettings::default(),
         guess,
     );
+    apply_return(m, element, &r, dt, mid_volume, density, flow)?;
+    Ok(r.deviatoric_stress)
+}
+
+/// Advance `flow` by the return mapping `r` of its element, started at `flow`'s state,
+/// with the adiabatic heating of its plastic work: the second half of [`plastic_flow`].
+#[inline(always)]
+pub(crate) fn apply_return(
+    m: &Material,
+    element: usize,
+    r: &ReturnMapping,
+    dt: f64,
+    mid_volume: f64,
+    density: f64,
+    flow: &mut Flow,
+) -> Result<(), LagrangeError> {
+    let t = flow.temperature;
     flow.cache = YieldCache {
         yield_stress: if r.iterations == 0 {
             r.yield_stress
@@ -296,7 +313,7 @@ pub(crate) fn plastic_flow(
             });
         }
     }
-    Ok(r.deviatoric_stress)
+    Ok(())
 }
 
 #[inline]

@@ -4,15 +4,17 @@
 //! order, with its branches turned into selects, so the results are the same numbers: the
 //! geometry (gradients on the current and mid-step geometry, velocity gradient), the
 //! Jaumann rotation, the elastic trial, the bulk viscosity, the nodal and hourglass forces
-//! and the stable step run on the lanes; the equation of state, the cube root of the
-//! hourglass scale and the return mapping of a lane that may flow run lane by lane through
-//! the scalar functions. A batch in which any lane meets an error (an inverted or
+//! and the stable step run on the lanes, and so does the return mapping of a Johnson–Cook
+//! law ([`coldspray_material::JohnsonCook::return_mapping_lanes`], the scalar return's bits
+//! on each lane); the equation of state, the cube root of the hourglass scale, the heating
+//! of a flowing lane and the return mapping of the other laws run lane by lane through the
+//! scalar functions. A batch in which any lane meets an error (an inverted or
 //! non-finite element) writes nothing and is redone by the scalar kernel, which reports it.
 //! A batch of fewer than [`LANES`] elements fills its spare lanes with its last element and
 //! writes only its own.
 
-use coldspray_material::SymTensor;
-use coldspray_simd::{F64x4, from_fn};
+use coldspray_material::{HardeningLaw, ReturnSettings, SymTensor, TrialLanes};
+use coldspray_simd::{F64x4, Mask, from_fn};
 
 use crate::element::{self, Context, ElementEnergy, Flow, State, YieldCache};
 use crate::error::LagrangeError;
@@ -238,23 +240,49 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     let mut deviator = trial;
     let mut flows: [Option<Flow>; LANES] = [None; LANES];
     let (mid_a, density_a) = (mid_volume.to_array(), density.to_array());
-    for (k, flow) in flows.iter_mut().enumerate().take(n) {
-        if elastic.0[k] || bad.0[k] {
-            continue;
+    let own = Mask(from_fn(|k| k < n));
+    let may_flow = own & !elastic & !bad;
+    let flow_of = |k: usize| Flow {
+        eqps: batch.eqps[k],
+        temperature: t.0[k],
+        plastic: batch.energy[k].plastic,
+        cache: batch.yield_cache[k],
+    };
+    if let HardeningLaw::JohnsonCook(law) = &m.hardening {
+        // All lanes that may flow at once, each with the scalar return's bits.
+        if may_flow.any() {
+            let input = TrialLanes {
+                trial,
+                plastic_strain: per(n, |k| batch.eqps[k]),
+                temperature: t,
+                guess: per(n, |k| batch.yield_cache[k].plastic_rate) * dt,
+            };
+            let settings = ReturnSettings::default();
+            let r = law.return_mapping_lanes(&input, g, dt, &settings, may_flow);
+            deviator = r.deviatoric_stress;
+            for (k, flow) in flows.iter_mut().enumerate().take(n) {
+                if may_flow.0[k] {
+                    let mut f = flow_of(k);
+                    let (e, lane) = (first + k, r.lane(k));
+                    element::apply_return(m, e, &lane, dt, mid_a[k], density_a[k], &mut f).ok()?;
+                    *flow = Some(f);
+                }
+            }
         }
-        let mut f = Flow {
-            eqps: batch.eqps[k],
-            temperature: t.0[k],
-            plastic: batch.energy[k].plastic,
-            cache: batch.yield_cache[k],
-        };
-        let tr = SymTensor(from_fn(|c| trial[c].0[k]));
-        let s =
-            element::plastic_flow(m, first + k, tr, g, dt, mid_a[k], density_a[k], &mut f).ok()?;
-        for c in 0..6 {
-            deviator[c].0[k] = s.0[c];
+    } else {
+        for (k, flow) in flows.iter_mut().enumerate().take(n) {
+            if !may_flow.0[k] {
+                continue;
+            }
+            let mut f = flow_of(k);
+            let tr = SymTensor(from_fn(|c| trial[c].0[k]));
+            let (e, mk, dk) = (first + k, mid_a[k], density_a[k]);
+            let s = element::plastic_flow(m, e, tr, g, dt, mk, dk, &mut f).ok()?;
+            for c in 0..6 {
+                deviator[c].0[k] = s.0[c];
+            }
+            *flow = Some(f);
         }
-        *flow = Some(f);
     }
     let stress: Sym = [
         deviator[0] - pressure,

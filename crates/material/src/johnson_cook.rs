@@ -6,9 +6,14 @@
 //! Conventions (both laws): below `T0` the thermal factor is 1; at or above `Tm`
 //! the yield stress is 0; a rate at or below the reference rate gives a rate
 //! factor of 1 (no rate softening below the reference).
+//!
+//! `ln` and the powers are [`coldspray_simd::math`]'s (within 1 ulp, and `x^y` within
+//! `1 + |y ln x|` ulp), whose lane versions give the same bits: the return mapping on
+//! lanes (module `return_lanes`) then gives the scalar one's results exactly.
 
 use std::sync::Arc;
 
+use coldspray_simd::math::{ln, pow};
 use serde::{Deserialize, Serialize};
 
 use crate::flow::{FlowCache, FlowStress, HardeningInput};
@@ -42,13 +47,13 @@ pub struct JohnsonCook {
 /// The derivative of `ε^n` at `ε = 0` is infinite for `n < 1`; it is evaluated at
 /// `max(ε, 1e-12)`, which only bounds it, so finite differences away from zero agree.
 #[inline]
-fn strain_term(a: f64, b: f64, n: f64, eps: f64) -> (f64, f64) {
+pub(crate) fn strain_term(a: f64, b: f64, n: f64, eps: f64) -> (f64, f64) {
     let e = eps.max(0.0);
     if e == 0.0 {
         return (
             a,
             if n < 1.0 {
-                b * n * 1e-12f64.powf(n - 1.0)
+                b * n * pow(1e-12, n - 1.0)
             } else if n == 1.0 {
                 b
             } else {
@@ -56,15 +61,15 @@ fn strain_term(a: f64, b: f64, n: f64, eps: f64) -> (f64, f64) {
             },
         );
     }
-    let p = e.powf(n);
+    let p = pow(e, n);
     (b.mul_add(p, a), b * n * p / e)
 }
 
 /// Logarithmic rate factor `1 + C ln(ε̇/ε̇0)` for `ε̇ > ε̇0`, else 1, and its derivative.
 #[inline]
-fn rate_term(c: f64, reference_rate: f64, rate: f64) -> (f64, f64) {
+pub(crate) fn rate_term(c: f64, reference_rate: f64, rate: f64) -> (f64, f64) {
     if rate > reference_rate {
-        (c.mul_add((rate / reference_rate).ln(), 1.0), c / rate)
+        (c.mul_add(ln(rate / reference_rate), 1.0), c / rate)
     } else {
         (1.0, 0.0)
     }
@@ -72,7 +77,7 @@ fn rate_term(c: f64, reference_rate: f64, rate: f64) -> (f64, f64) {
 
 /// Thermal factor `1 − T*^m` (1 below `T0`, 0 at or above `Tm`) and its derivative in `T`.
 #[inline]
-fn thermal_term(m: f64, t0: f64, tm: f64, t: f64) -> (f64, f64) {
+pub(crate) fn thermal_term(m: f64, t0: f64, tm: f64, t: f64) -> (f64, f64) {
     if t <= t0 {
         (1.0, 0.0)
     } else if t >= tm {
@@ -80,7 +85,7 @@ fn thermal_term(m: f64, t0: f64, tm: f64, t: f64) -> (f64, f64) {
     } else {
         let span = tm - t0;
         let ts = (t - t0) / span;
-        let p = ts.powf(m);
+        let p = pow(ts, m);
         (1.0 - p, -m * p / ts / span)
     }
 }

@@ -18,6 +18,7 @@ pub mod material;
 pub mod material_file;
 pub mod radial_return;
 mod return_iteration;
+pub mod return_lanes;
 pub mod specific_heat;
 pub mod tensile_failure;
 pub mod tensor;
@@ -31,6 +32,7 @@ pub use johnson_cook::{BilinearRateJohnsonCook, HardeningLaw, JohnsonCook, RateR
 pub use material::Material;
 pub use material_file::MaterialFile;
 pub use radial_return::{ReturnMapping, ReturnSettings, radial_return, radial_return_warm};
+pub use return_lanes::{ReturnLanes, TrialLanes};
 pub use specific_heat::{HeatCapacityTable, SpecificHeat};
 pub use tensile_failure::TensileFailure;
 pub use tensor::SymTensor;

@@ -17,6 +17,8 @@
 //! have no root: the bracket then closes on the jump, the increment is the one that
 //! puts the rate at the switch, and the stress lies inside the jump.
 
+use coldspray_simd::math::exp;
+
 use crate::flow::{FlowStress, HardeningInput};
 use crate::tensor::SymTensor;
 
@@ -158,7 +160,7 @@ pub(crate) fn iterate(
         // form is the second choice when the first leaves the bracket.
         let plain = de - f / slope;
         let log = if de > 0.0 {
-            de * (-f / (slope * de)).exp()
+            de * exp(-f / (slope * de))
         } else {
             f64::NAN
         };

@@ -11,6 +11,7 @@
 
 mod dispatch;
 mod lanes;
+pub mod math;
 
 pub use dispatch::{dispatch, force_baseline_on_this_thread, kernels};
 pub use lanes::{F64x, F64x4, F64x8, Mask, from_fn};
