@@ -30,8 +30,8 @@ use crate::locate::{CellLocation, interpolate_cell_field, interpolate_cells};
 
 mod point;
 
+use crate::tally::{ContactShare, PointShare, Tally};
 pub use crate::tally::{CouplingEnergies, CouplingStep};
-use crate::tally::{PointShare, Tally};
 
 use point::point_step;
 pub(crate) use point::surface_depth;
@@ -504,22 +504,27 @@ impl PenaltyCoupling {
                 *out = point_step(st, lag, eul, &facets[f], s, t, n, dt, &settings);
             });
 
-        let shares = self.output.iter().enumerate().map(|(p, out)| {
-            let q = &self.facets[self.point_facet[p]];
-            let [s, t] = self.point_param[p];
-            let w = facet_weights(s, t);
-            PointShare::<4, 8> {
-                active: out.active,
-                finite: out.force.iter().all(|v| v.is_finite()),
+        let shares = self
+            .output
+            .iter()
+            .enumerate()
+            .map(|(p, out)| PointShare::<4, 8> {
                 work: out.work,
                 friction: out.friction,
                 stored: out.stored,
                 normal: out.normal,
                 stiffness: out.stiffness,
-                surface: std::array::from_fn(|c| (q[c], w[c])),
-                grid: std::array::from_fn(|c| (out.nodes[c], out.weights[c])),
-            }
-        });
+                contact: out.active.then(|| {
+                    let q = &self.facets[self.point_facet[p]];
+                    let [s, t] = self.point_param[p];
+                    let w = facet_weights(s, t);
+                    ContactShare {
+                        finite: out.force.iter().all(|v| v.is_finite()),
+                        surface: std::array::from_fn(|c| (q[c], w[c])),
+                        grid: std::array::from_fn(|c| (out.nodes[c], out.weights[c])),
+                    }
+                }),
+            });
         let step = self
             .tally
             .gather(

@@ -30,7 +30,7 @@ use crate::penalty::{
     Window, check_len, surface_depth,
 };
 use crate::rz_locate::{RzCellLocation, interpolate_rz_cells};
-use crate::tally::{PointShare, Tally};
+use crate::tally::{ContactShare, PointShare, Tally};
 
 /// What the r–z coupling reads of the Lagrangian body: node positions, velocities and masses
 /// (`[r, z]`, the whole body of revolution) and the outline segments.
@@ -356,21 +356,26 @@ impl RzPenaltyCoupling {
                 *out = rz_point_step(st, lag, eul, &segments[f], s, n, dt, &settings);
             });
 
-        let shares = self.output.iter().enumerate().map(|(p, out)| {
-            let q = &self.segments[self.point_segment[p]];
-            let s = self.point_param[p];
-            PointShare::<2, 4> {
-                active: out.active,
-                finite: out.force.iter().all(|v| v.is_finite()),
+        let shares = self
+            .output
+            .iter()
+            .enumerate()
+            .map(|(p, out)| PointShare::<2, 4> {
                 work: out.work,
                 friction: out.friction,
                 stored: out.stored,
                 normal: out.normal,
                 stiffness: out.stiffness,
-                surface: [(q[0], 1.0 - s), (q[1], s)],
-                grid: std::array::from_fn(|c| (out.nodes[c], out.weights[c])),
-            }
-        });
+                contact: out.active.then(|| {
+                    let q = &self.segments[self.point_segment[p]];
+                    let s = self.point_param[p];
+                    ContactShare {
+                        finite: out.force.iter().all(|v| v.is_finite()),
+                        surface: [(q[0], 1.0 - s), (q[1], s)],
+                        grid: std::array::from_fn(|c| (out.nodes[c], out.weights[c])),
+                    }
+                }),
+            });
         let step = self
             .tally
             .gather(

@@ -52,13 +52,10 @@ impl Default for CouplingStep {
     }
 }
 
-/// One point's share of a step: `L` surface nodes and `E` grid nodes with their weights.
+/// One point's share of a step: its energies, and where it is in contact the nodes its
+/// spring reaches (`L` surface nodes and `E` grid nodes with their weights).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PointShare<const L: usize, const E: usize> {
-    /// Whether the point is in contact.
-    pub active: bool,
-    /// Whether its force is finite.
-    pub finite: bool,
     /// Work absorbed this step (J).
     pub work: f64,
     /// Friction dissipation this step (J).
@@ -69,6 +66,15 @@ pub(crate) struct PointShare<const L: usize, const E: usize> {
     pub normal: f64,
     /// Spring stiffness (N/m).
     pub stiffness: f64,
+    /// The point's contact; `None` when it is not in contact.
+    pub contact: Option<ContactShare<L, E>>,
+}
+
+/// The nodes a point in contact reaches.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ContactShare<const L: usize, const E: usize> {
+    /// Whether its force is finite.
+    pub finite: bool,
     /// Surface nodes and their weights.
     pub surface: [(usize, f64); L],
     /// Grid nodes and their weights.
@@ -126,20 +132,20 @@ impl Tally {
             stored += out.stored;
             // The step that opens a contact returns its spring energy: count it too.
             energies.contact_work += out.work;
-            if !out.active {
+            let Some(contact) = out.contact else {
                 continue;
-            }
+            };
             self.window_heat[p] += out.friction;
-            for (node, w) in out.surface {
+            for (node, w) in contact.surface {
                 self.lagrange_stiffness[node] += w * out.stiffness;
             }
-            for (g, w) in out.grid {
+            for (g, w) in contact.grid {
                 if self.euler_stiffness[g] == 0.0 {
                     self.euler_touched.push(g);
                 }
                 self.euler_stiffness[g] += w * out.stiffness;
             }
-            if !out.finite {
+            if !contact.finite {
                 return Err(p);
             }
             step.active_points += 1;
