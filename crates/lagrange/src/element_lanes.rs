@@ -240,7 +240,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     let mut deviator = trial;
     let mut flows: [Option<Flow>; LANES] = [None; LANES];
     let (mid_a, density_a) = (mid_volume.to_array(), density.to_array());
-    let own = Mask(from_fn(|k| k < n));
+    let own = Mask::from_fn(|k| k < n);
     let may_flow = own & !elastic & !bad;
     let flow_of = |k: usize| Flow {
         eqps: batch.eqps[k],
@@ -261,7 +261,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
             let r = law.return_mapping_lanes(&input, g, dt, &settings, may_flow);
             deviator = r.deviatoric_stress;
             for (k, flow) in flows.iter_mut().enumerate().take(n) {
-                if may_flow.0[k] {
+                if may_flow.lane(k) {
                     let mut f = flow_of(k);
                     let (e, lane) = (first + k, r.lane(k));
                     element::apply_return(m, e, &lane, dt, mid_a[k], density_a[k], &mut f).ok()?;
@@ -271,7 +271,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
         }
     } else {
         for (k, flow) in flows.iter_mut().enumerate().take(n) {
-            if !may_flow.0[k] {
+            if !may_flow.lane(k) {
                 continue;
             }
             let mut f = flow_of(k);
@@ -386,7 +386,7 @@ fn lanes(ctx: &Context<'_>, first: usize, batch: &mut Batch<'_>) -> Option<(f64,
     let dt_e = length / (qv + (qv * qv + c * c).sqrt());
     bad |= dt_e.abs().simd_eq(f64::INFINITY) | dt_e.is_nan();
     bad |= q.abs().simd_eq(f64::INFINITY) | q.is_nan();
-    if bad.0[..n].iter().any(|&x| x) {
+    if (0..n).any(|k| bad.lane(k)) {
         return None;
     }
 

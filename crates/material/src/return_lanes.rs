@@ -241,7 +241,7 @@ impl JohnsonCook {
         out.plastic_work = plastic.select(y.yield_stress * de, F64x::ZERO);
         out.yield_stress = plastic.select(y.yield_stress, y0.yield_stress);
         for (i, n) in out.iterations.iter_mut().enumerate() {
-            if plastic.0[i] {
+            if plastic.lane(i) {
                 *n = iterations.0[i] as u32;
             }
         }
@@ -417,11 +417,11 @@ mod tests {
             temperature: F64x4::splat(400.0),
             guess: F64x4::splat(f64::NAN),
         };
-        let on = Mask([true, false, true, false]);
+        let on = Mask::from_array([true, false, true, false]);
         let r = jc.return_mapping_lanes(&input, g, 1e-9, &ReturnSettings::default(), on);
         for k in 0..4 {
-            assert_eq!(r.plastic_increment.0[k] > 0.0, on.0[k]);
-            assert_eq!(r.iterations[k] > 0, on.0[k]);
+            assert_eq!(r.plastic_increment.0[k] > 0.0, on.lane(k));
+            assert_eq!(r.iterations[k] > 0, on.lane(k));
         }
         assert_eq!(r.lane(1).deviatoric_stress, s);
     }

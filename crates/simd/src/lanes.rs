@@ -20,10 +20,22 @@ pub type F64x4 = F64x<4>;
 /// Eight lanes: one AVX-512 register, two AVX2 ones.
 pub type F64x8 = F64x<8>;
 
-/// `N` lanes of `bool`, the result of a lane comparison.
+/// `N` lanes of `bool`, the result of a lane comparison. Each lane is held as a vector
+/// comparison gives it, all 64 bits set or none, so that comparisons, the logic between
+/// masks and [`Mask::select`] stay in vector registers (a mask of `bool`s is packed to
+/// bytes and widened again at every use).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(transparent)]
-pub struct Mask<const N: usize>(pub [bool; N]);
+pub struct Mask<const N: usize>([u64; N]);
+
+/// The lane of a set mask.
+const SET: u64 = u64::MAX;
+
+/// A lane of a mask from a `bool`.
+#[inline(always)]
+const fn lane_of(v: bool) -> u64 {
+    if v { SET } else { 0 }
+}
 
 /// [`std::array::from_fn`], always inlined: the array `[f(0), f(1), ...]` (`M > 0`). The
 /// standard one may be left a call, compiled for the baseline instruction set outside
@@ -109,9 +121,9 @@ impl<const N: usize> F64x<N> {
 
     #[inline(always)]
     fn cmp(self, o: Self, mut f: impl FnMut(f64, f64) -> bool) -> Mask<N> {
-        let mut m = [false; N];
+        let mut m = [0; N];
         for (i, x) in m.iter_mut().enumerate() {
-            *x = f(self.0[i], o.0[i]);
+            *x = lane_of(f(self.0[i], o.0[i]));
         }
         Mask(m)
     }
@@ -213,17 +225,44 @@ impl<const N: usize> Mask<N> {
     /// Every lane `v`.
     #[inline(always)]
     pub const fn splat(v: bool) -> Self {
-        Self([v; N])
+        Self([lane_of(v); N])
     }
 
-    /// `a`'s lane where the mask is set, `b`'s elsewhere.
+    /// The lanes `a`.
+    #[inline(always)]
+    pub fn from_array(a: [bool; N]) -> Self {
+        Self::from_fn(|i| a[i])
+    }
+
+    /// Lane `i` from `f(i)`.
+    #[inline(always)]
+    pub fn from_fn(mut f: impl FnMut(usize) -> bool) -> Self {
+        let mut m = [0; N];
+        for (i, x) in m.iter_mut().enumerate() {
+            *x = lane_of(f(i));
+        }
+        Self(m)
+    }
+
+    /// Whether lane `i` is set.
+    #[inline(always)]
+    pub fn lane(self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+
+    /// The lanes as `bool`s.
+    #[inline(always)]
+    pub fn to_array(self) -> [bool; N] {
+        self.0.map(|m| m != 0)
+    }
+
+    /// `a`'s lane where the mask is set, `b`'s elsewhere (bit for bit, NaNs included).
     #[inline(always)]
     pub fn select(self, a: F64x<N>, b: F64x<N>) -> F64x<N> {
         let mut r = b;
         for i in 0..N {
-            if self.0[i] {
-                r.0[i] = a.0[i];
-            }
+            let m = self.0[i];
+            r.0[i] = f64::from_bits((a.0[i].to_bits() & m) | (b.0[i].to_bits() & !m));
         }
         r
     }
@@ -231,7 +270,7 @@ impl<const N: usize> Mask<N> {
     /// Bit `i` set where lane `i` is.
     #[inline(always)]
     pub fn to_bitmask(self) -> u32 {
-        (0..N).fold(0, |m, i| m | (u32::from(self.0[i]) << i))
+        (0..N).fold(0, |m, i| m | (u32::from(self.lane(i)) << i))
     }
 
     /// Whether any lane is set.
@@ -354,8 +393,8 @@ impl<const N: usize> Not for Mask<N> {
     #[inline(always)]
     fn not(self) -> Self {
         let mut r = self;
-        for b in &mut r.0 {
-            *b = !*b;
+        for m in &mut r.0 {
+            *m = !*m;
         }
         r
     }
