@@ -436,6 +436,23 @@ mod tests {
         assert_eq!(pos.select(x, -x).to_array(), [1.0, 2.0, 3.0, 4.0]);
         assert_eq!(x.reduce_add(), -2.0);
         assert_eq!(x.reduce_max(), 3.0);
+        // Lanes as `bool`s and back; a select moves bits, signed zeros and NaN payloads too.
+        let m = Mask::from_array([true, false, false, true]);
+        assert_eq!(m.to_array(), [true, false, false, true]);
+        assert!(m.lane(0) && !m.lane(1) && m == Mask::from_fn(|i| i % 3 == 0));
+        let nan = f64::from_bits(0x7ff8_dead_beef_0001);
+        let a = F64x4::from_array([-0.0, 1.0, 2.0, nan]);
+        let b = F64x4::from_array([0.0, -0.0, nan, 3.0]);
+        let r = m.select(a, b).to_array().map(f64::to_bits);
+        assert_eq!(
+            r,
+            [
+                (-0.0f64).to_bits(),
+                (-0.0f64).to_bits(),
+                nan.to_bits(),
+                nan.to_bits()
+            ]
+        );
     }
 
     #[test]
