@@ -237,11 +237,7 @@ impl<const N: usize> Mask<N> {
     /// Lane `i` from `f(i)`.
     #[inline(always)]
     pub fn from_fn(mut f: impl FnMut(usize) -> bool) -> Self {
-        let mut m = [0; N];
-        for (i, x) in m.iter_mut().enumerate() {
-            *x = lane_of(f(i));
-        }
-        Self(m)
+        Self(from_fn(|i| lane_of(f(i))))
     }
 
     /// Whether lane `i` is set.
