@@ -2,6 +2,16 @@
 
 use coldspray_mesh::RectilinearGrid;
 
+/// The interval of the node coordinates `nodes` holding `x`, or the first or last one for
+/// an `x` outside them (at least two nodes).
+#[inline]
+pub fn nearest_interval(nodes: &[f64], x: f64) -> usize {
+    nodes
+        .partition_point(|&v| v <= x)
+        .saturating_sub(1)
+        .min(nodes.len().saturating_sub(2))
+}
+
 /// Where a point sits in one axis: the interval index and the local coordinate in `[0, 1]`.
 #[inline]
 pub(crate) fn locate_axis(nodes: &[f64], x: f64) -> Option<(usize, f64)> {
@@ -9,10 +19,7 @@ pub(crate) fn locate_axis(nodes: &[f64], x: f64) -> Option<(usize, f64)> {
     if n < 2 || !(x >= nodes[0] && x <= nodes[n - 1]) {
         return None;
     }
-    let i = nodes
-        .partition_point(|&v| v <= x)
-        .saturating_sub(1)
-        .min(n - 2);
+    let i = nearest_interval(nodes, x);
     let w = (x - nodes[i]) / (nodes[i + 1] - nodes[i]);
     Some((i, w.clamp(0.0, 1.0)))
 }

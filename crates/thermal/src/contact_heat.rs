@@ -39,6 +39,7 @@
 //! mechanical coupling needs no heat to compute its forces, so it stays free of this crate;
 //! this crate depends on the coupling and the data flows the same way: contact, then heat.
 
+use coldspray_coupling::locate::nearest_interval;
 use coldspray_coupling::{CellLocation, PointView};
 use coldspray_mesh::RectilinearGrid;
 
@@ -219,7 +220,8 @@ impl ContactPairs {
                     grid.cell_index(i, j, k)
                 }
                 None if v.friction_heat > 0.0 => {
-                    let [i, j, k] = std::array::from_fn(|d| nearest(grid.axis(d), v.position[d]));
+                    let [i, j, k] =
+                        std::array::from_fn(|d| nearest_interval(grid.axis(d), v.position[d]));
                     grid.cell_index(i, j, k)
                 }
                 None => continue,
@@ -354,13 +356,6 @@ pub struct ContactHeat<'a> {
 
 /// The body's side `(T_a, C_a)` of a point on the face `nodes` with `weights`
 /// (module documentation, step 2): `T_a = Σ w_n T_n`, `C_a = Σ w_n / Σ_p w_{p,n} M_n c_p(T_n)`.
-/// The cell of the node coordinates `axis` nearest to `x` (the first or last outside it).
-pub(crate) fn nearest(axis: &[f64], x: f64) -> usize {
-    axis.partition_point(|&a| a <= x)
-        .saturating_sub(1)
-        .min(axis.len().saturating_sub(2))
-}
-
 fn body_state(
     nodes: &[usize],
     weights: &[f64],

@@ -6,12 +6,12 @@
 //! `w_n / Σ_p w_{p,n}` of each node's capacity; side `b` is the ring cell, at its mixture
 //! temperature, with `1 / N_c` of its capacity. What the body gains the cells lose, to the bit.
 
+use coldspray_coupling::locate::nearest_interval;
 use coldspray_coupling::{RzCellLocation, RzPointView};
 use coldspray_mesh::RzGrid;
 
 use super::{
-    CellSide, ContactHeat, ContactRule, PairState, body_state, cell_state, check_cells, nearest,
-    pair_heat,
+    CellSide, ContactHeat, ContactRule, PairState, body_state, cell_state, check_cells, pair_heat,
 };
 use crate::error::{Result, ThermalError, check_dt, check_len};
 use crate::properties::ThermalMaterial;
@@ -98,8 +98,8 @@ impl RzContactPairs {
             let c = match RzCellLocation::find(grid, v.position) {
                 Some(loc) => loc.cell_index(grid),
                 None if v.friction_heat > 0.0 => grid.cell_index(
-                    nearest(grid.axis(0), v.position[0]),
-                    nearest(grid.axis(1), v.position[1]),
+                    nearest_interval(grid.axis(0), v.position[0]),
+                    nearest_interval(grid.axis(1), v.position[1]),
                 ),
                 None => continue,
             };
