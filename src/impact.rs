@@ -216,7 +216,7 @@ pub struct StepPlan {
 }
 
 pub use crate::subcycle::MAX_SUBSTEPS;
-use crate::subcycle::{SubstepError, Substeps, add_forces, release_pending};
+use crate::subcycle::{SubcycleHistory, Subcycled, add_forces, coupled_step};
 
 /// Everything of an [`ImpactModel`] that changes during a run, for a checkpoint: the model
 /// is rebuilt from its case, then [`ImpactModel::restore`] pours this back in.
@@ -265,15 +265,9 @@ pub struct ImpactModel {
     coupling_masses: Vec<f64>,
     cfl: f64,
     subcycling: bool,
-    /// The substrate's node velocities of the step before (`v^{n−1/2}` once it has
-    /// stepped) and that step's velocity interval, for the predicted velocities.
-    previous_velocities: Vec<[f64; 3]>,
-    previous_interval: f64,
-    /// The substrate's predicted node velocities over the present step (scratch).
-    predicted: Vec<[f64; 3]>,
-    /// Impulses of the particle's substeps on the grid nodes still to reach the
-    /// substrate, at its next update (N s).
-    pending: Vec<[f64; 3]>,
+    /// The substrate's velocity history and the impulses of the particle's substeps on
+    /// the grid nodes still to reach it, at its next update.
+    history: SubcycleHistory<3>,
     substrate_dt: f64,
     time: f64,
     cycle: u64,
@@ -345,7 +339,7 @@ impl ImpactModel {
         }
         let coupling_masses = vec![0.0; mirror_factor.len()];
         let substrate_dt = substrate.stable_time_step().dt;
-        let previous_velocities = substrate.velocities().to_vec();
+        let history = SubcycleHistory::new(substrate.velocities());
         let c0 = substrate.conservation();
         let substrate_initial = c0.kinetic_energy + c0.internal_energy;
         Ok(ImpactModel {
@@ -359,10 +353,7 @@ impl ImpactModel {
             facets,
             cfl: setup.cfl,
             subcycling: setup.subcycling,
-            previous_interval: 0.0,
-            predicted: Vec::new(),
-            pending: vec![[0.0; 3]; previous_velocities.len()],
-            previous_velocities,
+            history,
             substrate_dt,
             time: 0.0,
             cycle: 0,
@@ -374,7 +365,6 @@ impl ImpactModel {
 
     /// One coupled step (module documentation); returns the step taken.
     pub fn step(&mut self) -> Result<ImpactStep, ImpactError> {
-        let estimate = self.solid.compute_forces()?;
         // The substrate stays at `t^n` over the particle's substeps: its masses and
         // velocities are the coupling's for all of them.
         for ((w, &m), &f) in self
@@ -385,116 +375,16 @@ impl ImpactModel {
         {
             *w = m * f;
         }
-        let mut coupling = self.couple(Window::New, false)?;
-        let mut dt = self.substrate_limit();
-        if !self.subcycling {
-            dt = dt.min(self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        }
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(ImpactError::TimeStep {
-                dt,
-                cycle: self.cycle,
-            });
-        }
-        let interval = self.substrate.velocity_interval(dt);
-        // The impulses the substeps of the step before left for this update.
-        release_pending(
-            self.substrate.external_forces_mut(),
-            &mut self.pending,
-            interval,
-        );
-        let mut particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        let mut substeps = Substeps::new(dt);
-        let mut heat = 0.0;
-        loop {
-            let sub = substeps.next(particle_dt).map_err(|e| match e {
-                SubstepError::TooMany { dt: particle_dt } => ImpactError::Substeps {
-                    dt: particle_dt,
-                    substrate_dt: dt,
-                    cycle: self.cycle,
-                },
-                SubstepError::Length { h } => ImpactError::TimeStep {
-                    dt: h,
-                    cycle: self.cycle,
-                },
-            })?;
-            // Each substep's force reaches the substrate as the same impulse the particle
-            // gets, shared between the substrate's updates at `t^n` and `t^{n+1}` in
-            // proportion to where in the step it acts (`θ`): centred in time.
-            let impulse = 0.5 * (self.solid.last_dt() + sub.h);
-            let theta = sub.theta;
-            self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 3]);
-            self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
-            self.coupling.scatter_euler(
-                self.substrate.external_forces_mut(),
-                (1.0 - theta) * impulse / interval,
-            )?;
-            if theta > 0.0 {
-                self.coupling
-                    .scatter_euler(&mut self.pending, theta * impulse)?;
-            }
-            add_forces(self.solid.external_forces_mut(), &self.lagrange_forces);
-            self.solid.advance(sub.h)?;
-            heat += coupling.friction_heat;
-            substeps.taken(&sub);
-            if sub.last {
-                break;
-            }
-            if substeps.count == 1 {
-                self.predict_velocities(interval);
-            }
-            let estimate = self.solid.compute_forces()?;
-            coupling = self.couple(Window::Continue, true)?;
-            particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        }
-        coupling.friction_heat = heat;
-        if self.subcycling {
-            self.previous_velocities
-                .copy_from_slice(self.substrate.velocities());
-            self.previous_interval = interval;
-        }
-        self.substrate_dt = self.substrate.step(dt)?.dt;
-        self.heat.step(
-            &mut self.solid,
-            &mut self.substrate,
-            &self.coupling,
-            &self.facets,
-            dt,
-        )?;
-        self.time += dt;
+        let taken = coupled_step(self, self.cfl, self.subcycling)?;
+        self.time += taken.dt;
         self.cycle += 1;
-        self.last = coupling;
+        self.last = taken.coupling;
         Ok(ImpactStep {
-            dt,
-            particle_dt: substeps.smallest,
-            substeps: substeps.count,
-            coupling,
+            dt: taken.dt,
+            particle_dt: taken.particle_dt,
+            substeps: taken.substeps,
+            coupling: taken.coupling,
         })
-    }
-
-    /// The substrate's velocities over the step of velocity interval `interval` predicted
-    /// from its last two, `v^{n+½} ≈ v^{n−½} + (v^{n−½} − v^{n−3/2}) · interval / previous
-    /// interval` (the velocities now where there is no history yet): what the coupling
-    /// takes for the substrate's motion in the particle's substeps after the first, whose
-    /// interval the substrate covers at `v^{n+½}`, not at the `v^{n−½}` it holds.
-    fn predict_velocities(&mut self, interval: f64) {
-        let now = self.substrate.velocities();
-        self.predicted.resize(now.len(), [0.0; 3]);
-        if self.previous_interval > 0.0 {
-            let r = interval / self.previous_interval;
-            for ((p, v), w) in self
-                .predicted
-                .iter_mut()
-                .zip(now)
-                .zip(&self.previous_velocities)
-            {
-                for d in 0..3 {
-                    p[d] = r.mul_add(v[d] - w[d], v[d]);
-                }
-            }
-        } else {
-            self.predicted.copy_from_slice(now);
-        }
     }
 
     /// The coupling over the particle's last step, with the substrate as it stands (at its
@@ -511,7 +401,7 @@ impl ImpactModel {
         let eul = EulerSide {
             grid: self.substrate.grid(),
             velocities: if predicted {
-                &self.predicted
+                &self.history.predicted
             } else {
                 self.substrate.velocities()
             },
@@ -614,9 +504,9 @@ impl ImpactModel {
             coupling: self.coupling.state(),
             heat: self.heat.state(),
             substrate_dt: self.substrate_dt,
-            previous_velocities: self.previous_velocities.clone(),
-            previous_interval: self.previous_interval,
-            pending: self.pending.clone(),
+            previous_velocities: self.history.previous_velocities.clone(),
+            previous_interval: self.history.previous_interval,
+            pending: self.history.pending.clone(),
             time: self.time,
             cycle: self.cycle,
             last: self.last,
@@ -635,18 +525,18 @@ impl ImpactModel {
             ("substrate previous velocities", s.previous_velocities.len()),
             ("pending impulses", s.pending.len()),
         ] {
-            if got != self.pending.len() {
+            if got != self.history.pending.len() {
                 return Err(ImpactError::Snapshot {
                     what,
                     got,
-                    expected: self.pending.len(),
+                    expected: self.history.pending.len(),
                 });
             }
         }
         self.substrate_dt = s.substrate_dt;
-        self.previous_velocities = s.previous_velocities;
-        self.previous_interval = s.previous_interval;
-        self.pending = s.pending;
+        self.history.previous_velocities = s.previous_velocities;
+        self.history.previous_interval = s.previous_interval;
+        self.history.pending = s.pending;
         self.time = s.time;
         self.cycle = s.cycle;
         self.last = s.last;
@@ -658,7 +548,7 @@ impl ImpactModel {
     /// (zero without subcycling). Particle, substrate and this together are conserved.
     pub fn momentum_in_flight(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
-        for q in &self.pending {
+        for q in &self.history.pending {
             for d in 0..3 {
                 p[d] += q[d];
             }
@@ -694,6 +584,79 @@ impl ImpactModel {
     /// Half the particle's initial height (its radius for a sphere) (m).
     pub fn particle_radius(&self) -> f64 {
         self.radius
+    }
+}
+
+impl Subcycled<3> for ImpactModel {
+    type Error = ImpactError;
+
+    fn particle_forces(&mut self) -> Result<f64, ImpactError> {
+        Ok(self.solid.compute_forces()?.dt)
+    }
+
+    fn couple(&mut self, window: Window, predicted: bool) -> Result<CouplingStep, ImpactError> {
+        ImpactModel::couple(self, window, predicted)
+    }
+
+    fn substrate_limit(&self, _: &CouplingStep) -> f64 {
+        ImpactModel::substrate_limit(self)
+    }
+
+    fn particle_last_dt(&self) -> f64 {
+        self.solid.last_dt()
+    }
+
+    fn velocity_interval(&self, dt: f64) -> f64 {
+        self.substrate.velocity_interval(dt)
+    }
+
+    fn history(&mut self) -> (&[[f64; 3]], &mut [[f64; 3]], &mut SubcycleHistory<3>) {
+        let (velocities, forces) = self.substrate.velocities_and_external_forces();
+        (velocities, forces, &mut self.history)
+    }
+
+    fn scatter(&mut self, now: f64, later: Option<f64>) -> Result<(), ImpactError> {
+        self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+        self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
+        self.coupling
+            .scatter_euler(self.substrate.external_forces_mut(), now)?;
+        if let Some(later) = later {
+            self.coupling
+                .scatter_euler(&mut self.history.pending, later)?;
+        }
+        add_forces(self.solid.external_forces_mut(), &self.lagrange_forces);
+        Ok(())
+    }
+
+    fn advance_particle(&mut self, h: f64) -> Result<(), ImpactError> {
+        Ok(self.solid.advance(h)?)
+    }
+
+    fn advance_substrate(&mut self, dt: f64) -> Result<(), ImpactError> {
+        self.substrate_dt = self.substrate.step(dt)?.dt;
+        self.heat.step(
+            &mut self.solid,
+            &mut self.substrate,
+            &self.coupling,
+            &self.facets,
+            dt,
+        )?;
+        Ok(())
+    }
+
+    fn time_step_error(&self, dt: f64) -> ImpactError {
+        ImpactError::TimeStep {
+            dt,
+            cycle: self.cycle,
+        }
+    }
+
+    fn substeps_error(&self, dt: f64, substrate_dt: f64) -> ImpactError {
+        ImpactError::Substeps {
+            dt,
+            substrate_dt,
+            cycle: self.cycle,
+        }
     }
 }
 

@@ -135,7 +135,7 @@ pub enum RzImpactError {
 }
 
 pub use crate::subcycle::MAX_SUBSTEPS;
-use crate::subcycle::{SubstepError, Substeps, add_forces, release_pending};
+use crate::subcycle::{SubcycleHistory, Subcycled, add_forces, coupled_step};
 
 /// What one r–z step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -198,12 +198,9 @@ pub struct RzImpactModel {
     heat: RzImpactHeat,
     cfl: f64,
     subcycling: bool,
-    previous_velocities: Vec<[f64; 2]>,
-    previous_interval: f64,
-    /// The substrate's predicted node velocities over the present step (scratch).
-    predicted: Vec<[f64; 2]>,
-    /// Impulses of the particle's substeps still to reach the substrate (N s).
-    pending: Vec<[f64; 2]>,
+    /// The substrate's velocity history and the impulses of the particle's substeps still
+    /// to reach it.
+    history: SubcycleHistory<2>,
     substrate_dt: f64,
     time: f64,
     cycle: u64,
@@ -267,7 +264,7 @@ impl RzImpactModel {
         let substrate_initial = c0.kinetic_energy + c0.internal_energy;
         let initial_momentum = solid.axial_momentum() + c0.axial_momentum;
         let n = fraction.len();
-        let previous_velocities = substrate.velocities().to_vec();
+        let history = SubcycleHistory::new(substrate.velocities());
         Ok(RzImpactModel {
             lagrange_forces: vec![[0.0; 2]; solid.node_count()],
             connectivity: solid.connectivity(),
@@ -281,10 +278,7 @@ impl RzImpactModel {
             heat,
             cfl: setup.cfl,
             subcycling: setup.subcycling,
-            pending: vec![[0.0; 2]; previous_velocities.len()],
-            previous_velocities,
-            previous_interval: 0.0,
-            predicted: Vec::new(),
+            history,
             substrate_dt,
             time: 0.0,
             cycle: 0,
@@ -297,112 +291,16 @@ impl RzImpactModel {
 
     /// One coupled step (module documentation); returns the step taken.
     pub fn step(&mut self) -> Result<RzImpactStep, RzImpactError> {
-        let estimate = self.solid.compute_forces()?;
-        let mut coupling = self.couple(Window::New, false)?;
-        let mut dt = self.substrate_limit().min(coupling.euler_dt);
-        if !self.subcycling {
-            dt = dt.min(self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        }
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(RzImpactError::TimeStep {
-                dt,
-                cycle: self.cycle,
-            });
-        }
-        let interval = self.substrate.velocity_interval(dt);
-        // The impulses the substeps of the step before left for this update.
-        release_pending(
-            self.substrate.external_forces_mut(),
-            &mut self.pending,
-            interval,
-        );
-        let mut particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        let mut substeps = Substeps::new(dt);
-        let mut heat = 0.0;
-        loop {
-            let sub = substeps.next(particle_dt).map_err(|e| match e {
-                SubstepError::TooMany { dt: particle_dt } => RzImpactError::Substeps {
-                    dt: particle_dt,
-                    substrate_dt: dt,
-                    cycle: self.cycle,
-                },
-                SubstepError::Length { h } => RzImpactError::TimeStep {
-                    dt: h,
-                    cycle: self.cycle,
-                },
-            })?;
-            // Each substep's impulse reaches the substrate shared between its updates at
-            // `t^n` and `t^{n+1}` in proportion to where in the step it acts (`θ`), as in
-            // the 3D model: centred in time, the axial momentum exchanged exactly.
-            let impulse = 0.5 * (self.solid.last_dt() + sub.h);
-            let theta = sub.theta;
-            self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 2]);
-            self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
-            self.coupling.scatter_euler(
-                self.substrate.external_forces_mut(),
-                (1.0 - theta) * impulse / interval,
-            )?;
-            if theta > 0.0 {
-                self.coupling
-                    .scatter_euler(&mut self.pending, theta * impulse)?;
-            }
-            add_forces(self.solid.external_forces_mut(), &self.lagrange_forces);
-            self.solid.advance(sub.h)?;
-            heat += coupling.friction_heat;
-            substeps.taken(&sub);
-            if sub.last {
-                break;
-            }
-            if substeps.count == 1 {
-                self.predict_velocities(interval);
-            }
-            let estimate = self.solid.compute_forces()?;
-            coupling = self.couple(Window::Continue, true)?;
-            particle_dt = (self.cfl * estimate.dt).min(coupling.lagrange_dt);
-        }
-        coupling.friction_heat = heat;
-        if self.subcycling {
-            self.previous_velocities
-                .copy_from_slice(self.substrate.velocities());
-            self.previous_interval = interval;
-        }
-        self.substrate_dt = self.substrate.step(dt)?.dt;
-        self.refresh_fields();
-        let (heat, bodies) = self.heat_and_bodies();
-        heat.step(bodies, dt)?;
-        self.time += dt;
+        let taken = coupled_step(self, self.cfl, self.subcycling)?;
+        self.time += taken.dt;
         self.cycle += 1;
-        self.last = coupling;
+        self.last = taken.coupling;
         Ok(RzImpactStep {
-            dt,
-            particle_dt: substeps.smallest,
-            substeps: substeps.count,
-            coupling,
+            dt: taken.dt,
+            particle_dt: taken.particle_dt,
+            substeps: taken.substeps,
+            coupling: taken.coupling,
         })
-    }
-
-    /// The substrate's velocities over the step of velocity interval `interval` predicted
-    /// from its last two, `v^{n+½} ≈ v^{n−½} + (v^{n−½} − v^{n−3/2}) · interval / previous
-    /// interval`, as [`crate::impact::ImpactModel`]'s: the substrate's motion the coupling
-    /// takes in the particle's substeps after the first.
-    fn predict_velocities(&mut self, interval: f64) {
-        let now = self.substrate.velocities();
-        self.predicted.resize(now.len(), [0.0; 2]);
-        if self.previous_interval > 0.0 {
-            let r = interval / self.previous_interval;
-            for ((p, v), w) in self
-                .predicted
-                .iter_mut()
-                .zip(now)
-                .zip(&self.previous_velocities)
-            {
-                for d in 0..2 {
-                    p[d] = r.mul_add(v[d] - w[d], v[d]);
-                }
-            }
-        } else {
-            self.predicted.copy_from_slice(now);
-        }
     }
 
     /// `Σ φ_m` and `Σ φ_m K_m` of every cell from the substrate now.
@@ -428,7 +326,7 @@ impl RzImpactModel {
         let eul = RzEulerSide {
             grid: self.substrate.grid(),
             velocities: if predicted {
-                &self.predicted
+                &self.history.predicted
             } else {
                 self.substrate.velocities()
             },
@@ -514,7 +412,7 @@ impl RzImpactModel {
     /// round-off, the coupling's forces being equal and opposite.
     pub fn axial_momentum(&self) -> (f64, f64) {
         let c = self.substrate.conservation();
-        let in_flight: f64 = self.pending.iter().map(|p| p[1]).sum();
+        let in_flight: f64 = self.history.pending.iter().map(|p| p[1]).sum();
         let now = self.solid.axial_momentum() + c.axial_momentum + in_flight;
         let expected =
             self.initial_momentum + c.boundary_impulse - c.outflow_momentum - c.cutoff_momentum;
@@ -633,9 +531,9 @@ impl RzImpactModel {
             coupling: self.coupling.state(),
             heat: self.heat.state(),
             substrate_dt: self.substrate_dt,
-            previous_velocities: self.previous_velocities.clone(),
-            previous_interval: self.previous_interval,
-            pending: self.pending.clone(),
+            previous_velocities: self.history.previous_velocities.clone(),
+            previous_interval: self.history.previous_interval,
+            pending: self.history.pending.clone(),
             time: self.time,
             cycle: self.cycle,
             last: self.last,
@@ -658,7 +556,7 @@ impl RzImpactModel {
     /// or grid is refused with the array that does not fit (the model may then be partly
     /// restored: build it anew).
     pub fn restore(&mut self, s: RzImpactSnapshot) -> Result<(), RzImpactError> {
-        let expected = self.pending.len();
+        let expected = self.history.pending.len();
         for (what, got) in [
             ("previous velocities", s.previous_velocities.len()),
             ("pending impulses", s.pending.len()),
@@ -676,9 +574,9 @@ impl RzImpactModel {
         self.coupling.restore(s.coupling)?;
         self.heat.restore(s.heat)?;
         self.substrate_dt = s.substrate_dt;
-        self.previous_velocities = s.previous_velocities;
-        self.previous_interval = s.previous_interval;
-        self.pending = s.pending;
+        self.history.previous_velocities = s.previous_velocities;
+        self.history.previous_interval = s.previous_interval;
+        self.history.pending = s.pending;
         self.time = s.time;
         self.cycle = s.cycle;
         self.last = s.last;
@@ -724,6 +622,76 @@ impl RzImpactModel {
     /// Half the particle's initial height (its radius) (m).
     pub fn particle_radius(&self) -> f64 {
         self.radius
+    }
+}
+
+impl Subcycled<2> for RzImpactModel {
+    type Error = RzImpactError;
+
+    fn particle_forces(&mut self) -> Result<f64, RzImpactError> {
+        Ok(self.solid.compute_forces()?.dt)
+    }
+
+    fn couple(&mut self, window: Window, predicted: bool) -> Result<CouplingStep, RzImpactError> {
+        RzImpactModel::couple(self, window, predicted)
+    }
+
+    /// The substrate's own limit and the coupling's on the substrate side now.
+    fn substrate_limit(&self, coupling: &CouplingStep) -> f64 {
+        RzImpactModel::substrate_limit(self).min(coupling.euler_dt)
+    }
+
+    fn particle_last_dt(&self) -> f64 {
+        self.solid.last_dt()
+    }
+
+    fn velocity_interval(&self, dt: f64) -> f64 {
+        self.substrate.velocity_interval(dt)
+    }
+
+    fn history(&mut self) -> (&[[f64; 2]], &mut [[f64; 2]], &mut SubcycleHistory<2>) {
+        let (velocities, forces) = self.substrate.velocities_and_external_forces();
+        (velocities, forces, &mut self.history)
+    }
+
+    fn scatter(&mut self, now: f64, later: Option<f64>) -> Result<(), RzImpactError> {
+        self.lagrange_forces.iter_mut().for_each(|f| *f = [0.0; 2]);
+        self.coupling.scatter_lagrange(&mut self.lagrange_forces)?;
+        self.coupling
+            .scatter_euler(self.substrate.external_forces_mut(), now)?;
+        if let Some(later) = later {
+            self.coupling
+                .scatter_euler(&mut self.history.pending, later)?;
+        }
+        add_forces(self.solid.external_forces_mut(), &self.lagrange_forces);
+        Ok(())
+    }
+
+    fn advance_particle(&mut self, h: f64) -> Result<(), RzImpactError> {
+        Ok(self.solid.advance(h)?)
+    }
+
+    fn advance_substrate(&mut self, dt: f64) -> Result<(), RzImpactError> {
+        self.substrate_dt = self.substrate.step(dt)?.dt;
+        self.refresh_fields();
+        let (heat, bodies) = self.heat_and_bodies();
+        heat.step(bodies, dt)?;
+        Ok(())
+    }
+
+    fn time_step_error(&self, dt: f64) -> RzImpactError {
+        RzImpactError::TimeStep {
+            dt,
+            cycle: self.cycle,
+        }
+    }
+
+    fn substeps_error(&self, dt: f64, substrate_dt: f64) -> RzImpactError {
+        RzImpactError::Substeps {
+            dt,
+            substrate_dt,
+            cycle: self.cycle,
+        }
     }
 }
 

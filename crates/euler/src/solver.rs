@@ -526,6 +526,12 @@ impl EulerSolver {
         &mut self.nodes.external_force
     }
 
+    /// The node velocities (m/s) with the external forces (write, N) beside them, in one
+    /// borrow.
+    pub fn velocities_and_external_forces(&mut self) -> (&[[f64; 3]], &mut [[f64; 3]]) {
+        (&self.nodes.velocity, &mut self.nodes.external_force)
+    }
+
     /// Everything a coupling needs in one split borrow (see [`CouplingParts`]).
     pub fn coupling_parts(&mut self) -> CouplingParts<'_> {
         CouplingParts {

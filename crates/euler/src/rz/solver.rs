@@ -467,6 +467,12 @@ impl RzEulerSolver {
         &mut self.nodes.external_force
     }
 
+    /// The node velocities (m/s) with the external forces (write, N) beside them, in one
+    /// borrow.
+    pub fn velocities_and_external_forces(&mut self) -> (&[[f64; 2]], &mut [[f64; 2]]) {
+        (&self.nodes.velocity, &mut self.nodes.external_force)
+    }
+
     /// `Σ φ_m` of each cell (–).
     pub fn material_fraction(&self) -> Vec<f64> {
         (0..self.grid.cell_count())
