@@ -25,7 +25,7 @@ const QUARTER: [f64; 4] = [9.9066, 13.7846, 71.10, 107.53];
 /// The default case in r–z (10 cells per diameter, 300 ns, the particle subcycled) against
 /// the 3D quarter model: the same outcome, and crater, penetration, its time and rebound
 /// within bands of about twice the measured differences (crater −6.4 %, max penetration
-/// −3.6 %, its time −3.0 %, rebound +4.5 %; at 20 cells −0.8 %, −1.2 %, +0.3 %, +2.5 % and
+/// −3.6 %, its time −3.0 %, rebound +4.5 %; at 20 cells −1.5 %, −1.0 %, +0.4 %, +2.4 % and
 /// at 50 cells +0.6 %, +0.4 %, +0.5 %, −6.9 % against the README's 3D series); the axial
 /// momentum to round-off (measured 2e-14 of the particle's); the energy within the 3D
 /// model's band (measured 9e-4 at most). About 3 s in debug.
