@@ -21,6 +21,7 @@ pub mod energy;
 pub mod error;
 pub mod hex8;
 pub mod hourglass;
+mod node_update;
 pub mod rigid_wall;
 pub mod rz;
 pub mod settings;

@@ -32,6 +32,7 @@ use crate::element_lanes::{self, Batch, Estimate, LANES};
 use crate::energy::Energies;
 use crate::error::LagrangeError;
 use crate::hex8::gradient;
+use crate::node_update::{self, Nodes};
 use crate::rigid_wall::RigidWall;
 use crate::settings::SolverSettings;
 use crate::stress_rate::{IDENTITY, Mat3};
@@ -72,7 +73,7 @@ pub struct StepEstimate {
 }
 
 /// Bit of [`Solid`]'s per-node constraint mask for a prescribed velocity.
-const PRESCRIBED: u8 = 8;
+const PRESCRIBED: u8 = node_update::prescribed::<3>();
 
 /// Element loops are split into pieces of at least this many elements.
 const MIN_CHUNK: usize = 256;
@@ -463,60 +464,20 @@ impl Solid {
         }
         self.compute_forces()?;
         let dtv = 0.5 * (self.last_dt + dt);
-        let wall = self.wall;
-        (
-            self.positions.par_iter_mut(),
-            self.velocities.par_iter_mut(),
-            self.internal_forces.par_iter(),
-            self.external_forces.par_iter_mut(),
-            self.inverse_masses.par_iter(),
-            self.masses.par_iter(),
-            self.constraints.par_iter(),
-            self.prescribed.par_iter(),
-            self.node_external_work.par_iter_mut(),
-            self.node_wall_work.par_iter_mut(),
-            self.node_wall_impulse.par_iter_mut(),
-        )
-            .into_par_iter()
-            .with_min_len(MIN_CHUNK)
-            .for_each(
-                |(x, v, fi, fe, inv_m, &m, &c, vp, w_ext, w_wall, impulse)| {
-                    let old = *v;
-                    let mut vn = [0.0; 3];
-                    for d in 0..3 {
-                        vn[d] = old[d] + dtv * inv_m * (fe[d] - fi[d]);
-                    }
-                    // Reaction of a prescribed velocity: its work `m Δv · ½(v^{n−½} + v^{n+½})`
-                    // counts as external work (symmetry reactions do none).
-                    let mut reaction = [0.0; 3];
-                    if c != 0 {
-                        if c & PRESCRIBED != 0 {
-                            reaction = [vp[0] - vn[0], vp[1] - vn[1], vp[2] - vn[2]];
-                            vn = *vp;
-                        }
-                        for (d, vd) in vn.iter_mut().enumerate() {
-                            if c & (1 << d) != 0 {
-                                *vd = 0.0;
-                            }
-                        }
-                    }
-                    if let Some(w) = &wall {
-                        let contact = w.constrain(*x, old, &mut vn, m, dt);
-                        *w_wall += contact.work;
-                        *impulse += contact.impulse;
-                    }
-                    let mut ext = 0.0;
-                    for d in 0..3 {
-                        ext += (dtv * fe[d] + m * reaction[d]) * 0.5 * (old[d] + vn[d]);
-                    }
-                    *w_ext += ext;
-                    for d in 0..3 {
-                        x[d] += dt * vn[d];
-                    }
-                    *v = vn;
-                    *fe = [0.0; 3];
-                },
-            );
+        let nodes = Nodes {
+            positions: &mut self.positions,
+            velocities: &mut self.velocities,
+            internal_forces: &self.internal_forces,
+            external_forces: &mut self.external_forces,
+            inverse_masses: &self.inverse_masses,
+            masses: &self.masses,
+            constraints: &self.constraints,
+            prescribed: &self.prescribed,
+            external_work: &mut self.node_external_work,
+            wall_work: &mut self.node_wall_work,
+            wall_impulse: &mut self.node_wall_impulse,
+        };
+        node_update::advance(nodes, dt, dtv, self.wall.as_ref());
         self.time += dt;
         self.last_dt = dt;
         self.cycle += 1;

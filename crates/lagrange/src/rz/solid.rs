@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use crate::element::{ElementEnergy, YieldCache};
 use crate::energy::Energies;
 use crate::error::LagrangeError;
+use crate::node_update::{self, Nodes};
 use crate::rigid_wall::RigidWall;
 use crate::rz::element::{self, Context, Fixed, State};
 use crate::rz::quad4::geometry;
@@ -60,7 +61,7 @@ impl RzComponent {
 }
 
 /// Bit of the per-node constraint mask for a prescribed velocity.
-const PRESCRIBED: u8 = 4;
+const PRESCRIBED: u8 = node_update::prescribed::<2>();
 
 /// Element loops are split into pieces of at least this many elements.
 const MIN_CHUNK: usize = 256;
@@ -451,62 +452,20 @@ impl RzSolid {
         }
         self.compute_forces()?;
         let dtv = 0.5 * (self.last_dt + dt);
-        let wall = self.wall;
-        (
-            self.positions.par_iter_mut(),
-            self.velocities.par_iter_mut(),
-            self.internal_forces.par_iter(),
-            self.external_forces.par_iter_mut(),
-            self.inverse_masses.par_iter(),
-            self.masses.par_iter(),
-            self.constraints.par_iter(),
-            self.prescribed.par_iter(),
-            self.node_external_work.par_iter_mut(),
-            self.node_wall_work.par_iter_mut(),
-            self.node_wall_impulse.par_iter_mut(),
-        )
-            .into_par_iter()
-            .with_min_len(MIN_CHUNK)
-            .for_each(
-                |(x, v, fi, fe, inv_m, &m, &c, vp, w_ext, w_wall, impulse)| {
-                    let old = *v;
-                    let mut vn = [0.0; 2];
-                    for d in 0..2 {
-                        vn[d] = old[d] + dtv * inv_m * (fe[d] - fi[d]);
-                    }
-                    // The reaction of a prescribed velocity does work `m Δv · ½(v^{n−½} +
-                    // v^{n+½})`, counted as external; the axis and held components do none.
-                    let mut reaction = [0.0; 2];
-                    if c != 0 {
-                        if c & PRESCRIBED != 0 {
-                            reaction = [vp[0] - vn[0], vp[1] - vn[1]];
-                            vn = *vp;
-                        }
-                        for (d, vd) in vn.iter_mut().enumerate() {
-                            if c & (1 << d) != 0 {
-                                *vd = 0.0;
-                            }
-                        }
-                    }
-                    if let Some(w) = &wall {
-                        let mut v3 = [vn[0], 0.0, vn[1]];
-                        let contact =
-                            w.constrain([x[0], 0.0, x[1]], [old[0], 0.0, old[1]], &mut v3, m, dt);
-                        vn = [v3[0], v3[2]];
-                        *w_wall += contact.work;
-                        *impulse += contact.impulse;
-                    }
-                    let mut ext = 0.0;
-                    for d in 0..2 {
-                        ext += (dtv * fe[d] + m * reaction[d]) * 0.5 * (old[d] + vn[d]);
-                    }
-                    *w_ext += ext;
-                    x[0] += dt * vn[0];
-                    x[1] += dt * vn[1];
-                    *v = vn;
-                    *fe = [0.0; 2];
-                },
-            );
+        let nodes = Nodes {
+            positions: &mut self.positions,
+            velocities: &mut self.velocities,
+            internal_forces: &self.internal_forces,
+            external_forces: &mut self.external_forces,
+            inverse_masses: &self.inverse_masses,
+            masses: &self.masses,
+            constraints: &self.constraints,
+            prescribed: &self.prescribed,
+            external_work: &mut self.node_external_work,
+            wall_work: &mut self.node_wall_work,
+            wall_impulse: &mut self.node_wall_impulse,
+        };
+        node_update::advance(nodes, dt, dtv, self.wall.as_ref());
         self.time += dt;
         self.last_dt = dt;
         self.cycle += 1;
