@@ -379,12 +379,7 @@ impl ImpactModel {
         self.time += taken.dt;
         self.cycle += 1;
         self.last = taken.coupling;
-        Ok(ImpactStep {
-            dt: taken.dt,
-            particle_dt: taken.particle_dt,
-            substeps: taken.substeps,
-            coupling: taken.coupling,
-        })
+        Ok(taken)
     }
 
     /// The coupling over the particle's last step, with the substrate as it stands (at its

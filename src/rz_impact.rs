@@ -137,18 +137,9 @@ pub enum RzImpactError {
 pub use crate::subcycle::MAX_SUBSTEPS;
 use crate::subcycle::{SubcycleHistory, Subcycled, add_forces, coupled_step};
 
-/// What one r–z step did.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RzImpactStep {
-    /// Step taken (s): the substrate's, and the sum of the particle's substeps.
-    pub dt: f64,
-    /// The particle's smallest substep (s).
-    pub particle_dt: f64,
-    /// Particle substeps in the step (1 without subcycling).
-    pub substeps: u32,
-    /// Coupling summary of the step.
-    pub coupling: CouplingStep,
-}
+/// What one r–z step did: the 3D model's record of a step, since both models take the
+/// same subcycled step.
+pub type RzImpactStep = crate::impact::ImpactStep;
 
 /// Everything of an [`RzImpactModel`] that changes during a run: the model is rebuilt from
 /// its case, then [`RzImpactModel::restore`] pours this back in. A checkpoint holds it in
@@ -295,12 +286,7 @@ impl RzImpactModel {
         self.time += taken.dt;
         self.cycle += 1;
         self.last = taken.coupling;
-        Ok(RzImpactStep {
-            dt: taken.dt,
-            particle_dt: taken.particle_dt,
-            substeps: taken.substeps,
-            coupling: taken.coupling,
-        })
+        Ok(taken)
     }
 
     /// `Σ φ_m` and `Σ φ_m K_m` of every cell from the substrate now.

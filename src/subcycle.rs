@@ -7,6 +7,8 @@
 
 use coldspray_coupling::{CouplingStep, Window};
 
+use crate::impact::ImpactStep;
+
 /// Most particle substeps one substrate step may take: more means a collapsing element.
 pub const MAX_SUBSTEPS: u32 = 10_000;
 
@@ -200,19 +202,6 @@ pub(crate) trait Subcycled<const D: usize> {
     fn substeps_error(&self, dt: f64, substrate_dt: f64) -> Self::Error;
 }
 
-/// What one [`coupled_step`] took.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Taken {
-    /// The step (s).
-    pub dt: f64,
-    /// The particle's shortest substep in it (s).
-    pub particle_dt: f64,
-    /// The particle's substeps.
-    pub substeps: u32,
-    /// The coupling of the last substep, with the friction heat of all of them.
-    pub coupling: CouplingStep,
-}
-
 /// One subcycled coupled step of `model`, as the module documentation of
 /// [`crate::impact`] gives it: the particle at `cfl` times its stable step, in substeps
 /// inside the substrate's step (`subcycling`) or in one common step.
@@ -220,7 +209,7 @@ pub(crate) fn coupled_step<const D: usize, M: Subcycled<D>>(
     model: &mut M,
     cfl: f64,
     subcycling: bool,
-) -> Result<Taken, M::Error> {
+) -> Result<ImpactStep, M::Error> {
     let estimate = model.particle_forces()?;
     let mut coupling = model.couple(Window::New, false)?;
     let mut dt = model.substrate_limit(&coupling);
@@ -273,7 +262,7 @@ pub(crate) fn coupled_step<const D: usize, M: Subcycled<D>>(
         history.previous_interval = interval;
     }
     model.advance_substrate(dt)?;
-    Ok(Taken {
+    Ok(ImpactStep {
         dt,
         particle_dt: substeps.smallest,
         substeps: substeps.count,
