@@ -321,9 +321,22 @@ impl Default for Thermal {
 pub struct MeshSpec {
     /// Elements across the body's diameter (–): the element size is `diameter / cells`.
     pub cells_per_diameter: u32,
+    /// Elements across the particle's diameter when it hits the substrate (–), apart from
+    /// the substrate's cells; `None` (the default) for `cells_per_diameter`.
+    #[serde(default)]
+    pub particle_elements_per_diameter: Option<u32>,
     /// Which part is modelled (default quarter: symmetry planes x = 0 and y = 0).
     #[serde(default)]
     pub symmetry: Symmetry,
+}
+
+impl MeshSpec {
+    /// Elements across the particle's diameter (–): `particle_elements_per_diameter`, or
+    /// `cells_per_diameter` when that is not set.
+    pub fn particle_elements(&self) -> u32 {
+        self.particle_elements_per_diameter
+            .unwrap_or(self.cells_per_diameter)
+    }
 }
 
 /// Time integration and the solver's numerical settings.
@@ -493,6 +506,7 @@ impl Case {
             target: Target::RigidWall { gap_um: 0.0 },
             mesh: MeshSpec {
                 cells_per_diameter: 8,
+                particle_elements_per_diameter: None,
                 symmetry: Symmetry::Quarter,
             },
             end_time_ns: 80_000.0,

@@ -326,6 +326,21 @@ mod tests {
     }
 
     #[test]
+    fn the_particle_is_meshed_apart_from_the_cells_when_asked() {
+        let mut case = Case::default();
+        case.mesh.cells_per_diameter = 4;
+        let mut coarse = ImpactRun::build(&case).unwrap();
+        case.mesh.particle_elements_per_diameter = Some(8);
+        let mut fine = ImpactRun::build(&case).unwrap();
+        let (c, f) = (coarse.info().unwrap(), fine.info().unwrap());
+        // The same grid; about 2³ times the elements.
+        assert_eq!(c.cells, f.cells);
+        let ratio = f.elements as f64 / c.elements as f64;
+        assert!((6.0..10.0).contains(&ratio), "{ratio}");
+        assert_eq!(c.cell_size_um, f.cell_size_um);
+    }
+
+    #[test]
     fn the_step_guards_name_the_node_and_the_limiting_place() {
         let mut run = tiny();
         let mut st = LoopState::start(&run).tally;

@@ -73,7 +73,7 @@ impl ImpactRun {
         let n = case.mesh.cells_per_diameter as f64;
         let h = dp / n;
         let symmetry = case.mesh.symmetry;
-        let particle = sphere(rp, h, symmetry)?;
+        let particle = sphere(rp, dp / case.mesh.particle_elements() as f64, symmetry)?;
         let grid = case.grid_spec().build()?;
         let outer = outer_boundary(case);
         // Bottom and sides as asked, the top lets material and void out, symmetry planes

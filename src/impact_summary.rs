@@ -66,6 +66,8 @@ pub struct ImpactSummary {
     pub substrate_temperature_c: f64,
     /// Cells across the particle diameter in the refined zone (–).
     pub cells_per_diameter: u32,
+    /// Elements across the particle's diameter (–).
+    pub particle_elements_per_diameter: u32,
     /// Final crater depth on the impact axis below the original surface (µm).
     pub crater_depth_um: f64,
     /// Deepest point the particle reached below the original surface (µm).
@@ -210,6 +212,7 @@ pub(crate) fn impact_summary(
         particle_temperature_c: case.particle.temperature_c,
         substrate_temperature_c: case.substrate.temperature_c,
         cells_per_diameter: case.mesh.cells_per_diameter,
+        particle_elements_per_diameter: case.mesh.particle_elements(),
         crater_depth_um: end.crater_depth * 1e6,
         max_penetration_um: tally.max_penetration * 1e6,
         time_of_max_penetration_ns: tally.time_of_max_penetration * 1e9,

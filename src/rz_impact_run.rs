@@ -117,7 +117,7 @@ impl RzImpactRun {
         let s = &case.substrate;
         let dp = p.diameter_um * 1e-6;
         let h = dp / case.mesh.cells_per_diameter as f64;
-        let particle = half_disk(0.5 * dp, h)?;
+        let particle = half_disk(0.5 * dp, dp / case.mesh.particle_elements() as f64)?;
         let grid = case.grid_spec().build_rz()?;
         // The outer radius and the bottom as asked, the top lets material and void out (as
         // the 3D model's faces).

@@ -217,3 +217,16 @@ fn the_3d_models_refuse_the_axisymmetric_case_and_it_refuses_theirs() {
     let q = quarter.memory_estimate().unwrap();
     assert!(rz > 0.0 && rz < 0.1 * q, "{rz} against {q}");
 }
+
+/// `mesh.particle_elements_per_diameter` meshes the half-disk apart from the grid: the same
+/// cells, about 2² times the ring elements at twice the elements per diameter.
+#[test]
+fn the_half_disk_is_meshed_apart_from_the_cells_when_asked() {
+    let mut coarse = RzImpactRun::build(&rz_case(&[])).unwrap();
+    let mut fine =
+        RzImpactRun::build(&rz_case(&["mesh.particle_elements_per_diameter=20"])).unwrap();
+    let (c, f) = (coarse.info().unwrap(), fine.info().unwrap());
+    assert_eq!(c.cells, f.cells);
+    let ratio = f.elements as f64 / c.elements as f64;
+    assert!((3.0..5.0).contains(&ratio), "{ratio}");
+}

@@ -170,3 +170,26 @@ fn unknown_fields_in_a_file_are_rejected() {
     let e = Case::from_ron(&text, "t.ron").unwrap_err().to_string();
     assert!(e.contains("speed_m_s"), "{e}");
 }
+
+#[test]
+fn the_particle_elements_default_to_the_cells_and_are_checked() {
+    let mut c = Case::default();
+    assert_eq!(c.mesh.particle_elements_per_diameter, None);
+    assert_eq!(c.mesh.particle_elements(), c.mesh.cells_per_diameter);
+    c.set("mesh.particle_elements_per_diameter=16").unwrap();
+    assert_eq!(c.mesh.particle_elements(), 16);
+    c.validate().unwrap();
+    assert_eq!(Case::from_ron(&c.to_ron(), "x").unwrap(), c);
+    c.set("mesh.particle_elements_per_diameter=null").unwrap();
+    assert_eq!(c.mesh.particle_elements(), c.mesh.cells_per_diameter);
+    for (case, value) in [
+        (Case::default(), 1),
+        (Case::default(), 401),
+        (Case::taylor(), 8),
+    ] {
+        let mut c = case;
+        c.mesh.particle_elements_per_diameter = Some(value);
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("mesh.particle_elements_per_diameter"), "{e}");
+    }
+}

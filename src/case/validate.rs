@@ -125,6 +125,15 @@ impl Case {
             (2..=400).contains(&c),
             "[2, 400]",
         )?;
+        if let Some(e) = self.mesh.particle_elements_per_diameter {
+            range(
+                "mesh.particle_elements_per_diameter",
+                e as f64,
+                (2..=400).contains(&e) && self.target == Target::Substrate,
+                "[2, 400] with the substrate as target, or None (then cells_per_diameter); \
+                 on the rigid wall mesh.cells_per_diameter sets the body's elements",
+            )?;
+        }
         self.check_memory()?;
         range(
             "end_time_ns",
@@ -187,7 +196,7 @@ impl Case {
     /// Estimated memory of the model (bytes), from the grid plan and the element count,
     /// before anything is allocated.
     pub fn memory_estimate(&self) -> Result<f64, CaseError> {
-        let n = self.mesh.cells_per_diameter as f64;
+        let n = self.mesh.particle_elements() as f64;
         let parts = match self.mesh.symmetry {
             Symmetry::Quarter => 4.0,
             Symmetry::Half => 2.0,

@@ -227,11 +227,12 @@ fn case_name(base: &str, index: usize) -> String {
     format!("{head}{suffix}")
 }
 
-/// The summary of `folder` when it was written for exactly `case` (same `case.ron` text and
-/// a readable `summary.json`), else `None`.
+/// The summary of `folder` when it was written for exactly `case` (a `case.ron` that reads
+/// as the same case, a field it lacks taking its default, and a readable `summary.json`),
+/// else `None`.
 pub fn reusable(folder: &Path, case: &Case) -> Option<Value> {
     let ron = std::fs::read_to_string(folder.join("case.ron")).ok()?;
-    if ron != case.to_ron() {
+    if Case::from_ron(&ron, "case.ron").ok()? != *case {
         return None;
     }
     let text = std::fs::read_to_string(folder.join("summary.json")).ok()?;
@@ -459,6 +460,19 @@ mod tests {
         let mut other = case.clone();
         other.particle.velocity_m_s = 401.0;
         assert!(reusable(dir.path(), &other).is_none());
+        // A folder written before a field with a default existed is the same case.
+        let older: String = case
+            .to_ron()
+            .lines()
+            .filter(|l| !l.contains("particle_elements_per_diameter"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert_ne!(older, case.to_ron());
+        std::fs::write(dir.path().join("case.ron"), older).unwrap();
+        assert!(reusable(dir.path(), &case).is_some());
+        let mut finer = case.clone();
+        finer.mesh.particle_elements_per_diameter = Some(16);
+        assert!(reusable(dir.path(), &finer).is_none());
     }
 
     #[test]

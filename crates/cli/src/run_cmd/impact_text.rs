@@ -47,7 +47,12 @@ pub(super) fn print_check(case: &Case, r: &CheckReport) {
         "  grid            {}, refined size {:.3} µm",
         r.grid, r.cell_size_um
     );
-    println!("  particle        {}, {} nodes", r.elements, r.nodes);
+    println!(
+        "  particle        {} ({} per diameter), {} nodes",
+        r.elements,
+        case.mesh.particle_elements(),
+        r.nodes
+    );
     println!("  coupling points {}", r.coupling_points);
     match case.solver.subcycling {
         Subcycling::Auto => println!(
