@@ -193,3 +193,19 @@ fn the_particle_elements_default_to_the_cells_and_are_checked() {
         assert!(e.contains("mesh.particle_elements_per_diameter"), "{e}");
     }
 }
+
+#[test]
+fn the_memory_estimate_splits_into_the_particle_and_the_grid() {
+    let c = Case::default();
+    let (body, grid) = c.memory_parts().unwrap();
+    assert_eq!(c.memory_estimate().unwrap(), body + grid);
+    assert!(body > 0.0 && grid > body, "{body} {grid}");
+    // A fine particle over the default grid is the larger part, so the memory check names
+    // its field.
+    let mut fine = c.clone();
+    fine.mesh.particle_elements_per_diameter = Some(200);
+    let (fine_body, fine_grid) = fine.memory_parts().unwrap();
+    assert_eq!(fine_grid, grid);
+    assert!(fine_body > 1000.0 * body && fine_body > fine_grid);
+    assert!(Case::taylor().memory_parts().unwrap().1 == 0.0);
+}

@@ -196,6 +196,13 @@ impl Case {
     /// Estimated memory of the model (bytes), from the grid plan and the element count,
     /// before anything is allocated.
     pub fn memory_estimate(&self) -> Result<f64, CaseError> {
+        let (body, grid) = self.memory_parts()?;
+        Ok(body + grid)
+    }
+
+    /// The estimate of [`Case::memory_estimate`] in its two parts (bytes): the particle's
+    /// mesh (or the Eulerian rod's grid) and the substrate's grid (zero without one).
+    pub(super) fn memory_parts(&self) -> Result<(f64, f64), CaseError> {
         let n = self.mesh.particle_elements() as f64;
         let parts = match self.mesh.symmetry {
             Symmetry::Quarter => 4.0,
@@ -213,7 +220,7 @@ impl Case {
                     value: format!("{} cells per diameter", self.mesh.cells_per_diameter),
                     allowed: format!("an r–z grid that can be built ({e})"),
                 })?;
-            return Ok(elements * BYTES_PER_ELEMENT + cells as f64 * BYTES_PER_CELL);
+            return Ok((elements * BYTES_PER_ELEMENT, cells as f64 * BYTES_PER_CELL));
         }
         let body = match self.particle.shape {
             Shape::Sphere => std::f64::consts::PI / 6.0 * n * n * n,
@@ -223,12 +230,13 @@ impl Case {
             }
         } / parts;
         let eulerian_body = self.particle.formulation == Formulation::Eulerian;
-        let mut bytes = if eulerian_body {
+        let body_bytes = if eulerian_body {
             // The rod's grid: the body's cells and as much void around it.
             2.0 * body * BYTES_PER_CELL
         } else {
             body * BYTES_PER_ELEMENT
         };
+        let mut grid_bytes = 0.0;
         if self.target == Target::Substrate {
             let cells = self
                 .grid_spec()
@@ -238,18 +246,24 @@ impl Case {
                     value: format!("{} cells per diameter", self.mesh.cells_per_diameter),
                     allowed: format!("a grid that can be built ({e})"),
                 })?;
-            bytes += cells as f64 * BYTES_PER_CELL;
+            grid_bytes = cells as f64 * BYTES_PER_CELL;
         }
-        Ok(bytes)
+        Ok((body_bytes, grid_bytes))
     }
 
     fn check_memory(&self) -> Result<(), CaseError> {
-        let need = self.memory_estimate()?;
+        let (body, grid) = self.memory_parts()?;
+        let need = body + grid;
         let have = memory_limit_bytes();
         if need > have {
+            // Name the field that sets the larger part.
+            let (field, value) = match self.mesh.particle_elements_per_diameter {
+                Some(m) if body > grid => ("mesh.particle_elements_per_diameter", m),
+                _ => ("mesh.cells_per_diameter", self.mesh.cells_per_diameter),
+            };
             return Err(CaseError::OutOfRange {
-                field: "mesh.cells_per_diameter".into(),
-                value: self.mesh.cells_per_diameter.to_string(),
+                field: field.into(),
+                value: value.to_string(),
                 allowed: format!(
                     "a mesh that fits in memory: this one needs about {:.1} GB, the machine has {:.1} GB",
                     need / 1e9,
